@@ -18,6 +18,7 @@ db.select(mu, alpha_tpp, method="gamma-effective")   # along constant-gamma_eff 
 db.average_power_db()               # P_av (eq 2.21, 5.2) of every sphere
 qs.spheres.cell_area_weights(psi, theta); qs.spheres.average_power_db(spl_db, psi, theta)
 qs.spheres.build_status("ah1.nc")   # an unfinished build's progress
+qs.spheres.small_database()         # the cached small AH-1 database of the demo and the trend checks
 ```
 
 Files are netCDF with CF-style attributes; ``xarray.open_dataset`` reads them without this
@@ -29,16 +30,23 @@ from ._build import BuildStatus, build, build_status, default_sphere_fn
 from ._database import SCHEMA_VERSION, SphereDatabase, load
 from ._power import average_power_db, cell_area_weights
 from ._select import METHODS
+from ._small import SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small_database, small_database_path
 
 __all__ = [
     "METHODS",
+    "SMALL_ALPHA_TPP_DEG",
+    "SMALL_MODEL",
+    "SMALL_MU",
     "SCHEMA_VERSION",
     "BuildStatus",
     "SphereDatabase",
     "average_power_db",
     "build",
     "build_status",
+    "cache_dir",
     "cell_area_weights",
     "default_sphere_fn",
     "load",
+    "small_database",
+    "small_database_path",
 ]

@@ -1,0 +1,82 @@
+"""The small AH-1 sphere database that the demo, the ground-trend tests and the notebooks share.
+
+It is built once with `qsam_jax.spheres.build` into a cache folder and reused: a build is
+resumable and returns a finished database unchanged, so the cache needs no bookkeeping of its
+own. The file name carries a hash of everything that made it (aircraft, grid, source model,
+library version), so a changed model never reads a stale file. The spheres are always computed
+in float32 (tests/source show float32 within 0.1 dB of float64 where levels matter), so the
+float64 test suite and the float32 command line share one file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pathlib
+
+import jax
+import numpy as np
+
+from .. import __version__, aircraft, units
+from ._build import build
+from ._database import SphereDatabase, load
+
+SMALL_AIRCRAFT = "AH-1"
+# The grid covers the chapter-5 approaches the demo and the trend checks fly: the -2 to -8 deg
+# descents at 73 kt (mu = 0.165, alpha_TPP -1.4 to +6.6 deg) and the 93 -> 53 kt 0.05 g
+# deceleration at -6 deg (mu 0.12 to 0.21, alpha_TPP up to +8.1 deg).
+SMALL_MU = np.linspace(0.10, 0.24, 8)
+SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 10.5, 11)
+# Coarser than the seed's source model (BVISourceModel defaults) to build in minutes on two
+# cores: a 10 deg sphere grid, 1 deg azimuth steps and bands to 2.5 kHz, which hold the
+# A-weighted BVI energy (its peak bands are 0.5-2 kHz for the AH-1).
+SMALL_MODEL = {
+    "resolution_deg": 10.0,
+    "azimuth_step_deg": 1.0,
+    "samples_per_revolution": 2048,
+    "band_max_hz": 2500.0,
+}
+
+
+def cache_dir() -> pathlib.Path:
+    """Where cached databases live: ``$QSAM_JAX_CACHE``, else ``$XDG_CACHE_HOME/qsam_jax``, else
+    ``~/.cache/qsam_jax``."""
+    if "QSAM_JAX_CACHE" in os.environ:
+        return pathlib.Path(os.environ["QSAM_JAX_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache"
+    return pathlib.Path(base) / "qsam_jax"
+
+
+def small_database_path(folder: str | os.PathLike[str] | None = None) -> pathlib.Path:
+    """The file `small_database` builds or reuses, in `folder` (default `cache_dir()`)."""
+    made_of = {
+        "aircraft": SMALL_AIRCRAFT,
+        "mu": SMALL_MU.tolist(),
+        "alpha_tpp_deg": SMALL_ALPHA_TPP_DEG.tolist(),
+        "model": SMALL_MODEL,
+        "qsam_jax_version": __version__,
+    }
+    digest = hashlib.sha256(json.dumps(made_of, sort_keys=True).encode()).hexdigest()[:12]
+    return pathlib.Path(folder or cache_dir()) / f"small-{SMALL_AIRCRAFT}-{digest}.nc"
+
+
+def small_database(
+    folder: str | os.PathLike[str] | None = None, *, workers: int = 1, progress: bool = True
+) -> SphereDatabase:
+    """The small AH-1 database (`SMALL_MU` x `SMALL_ALPHA_TPP_DEG`, source model `SMALL_MODEL`),
+    built on first use (minutes on two cores; `workers` local processes) and loaded after, in
+    the caller's float precision."""
+    path = small_database_path(folder)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with jax.enable_x64(False):
+        build(
+            aircraft.load(SMALL_AIRCRAFT),
+            mu=SMALL_MU,
+            alpha_tpp=units.deg_to_rad(SMALL_ALPHA_TPP_DEG),
+            path=path,
+            workers=workers,
+            progress=progress,
+            model=SMALL_MODEL,
+        )
+    return load(path)
