@@ -1,0 +1,50 @@
+"""The cached small AH-1 database: where it lives, what names it, and what it covers."""
+
+import numpy as np
+import pytest
+
+import qsam_jax as qs
+from qsam_jax.spheres import _small
+
+
+def test_cache_folder_follows_the_environment(monkeypatch, tmp_path):
+    monkeypatch.delenv("QSAM_JAX_CACHE", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert qs.spheres.cache_dir() == tmp_path / "xdg" / "qsam_jax"
+    monkeypatch.setenv("QSAM_JAX_CACHE", str(tmp_path / "mine"))
+    assert qs.spheres.cache_dir() == tmp_path / "mine"
+    assert qs.spheres.small_database_path().parent == tmp_path / "mine"
+    assert qs.spheres.small_database_path(tmp_path / "other").parent == tmp_path / "other"
+
+
+def test_a_changed_source_model_or_grid_names_another_file(monkeypatch, tmp_path):
+    """A stale cache is never read: the file name hashes everything that made the spheres."""
+    base = qs.spheres.small_database_path(tmp_path)
+    monkeypatch.setattr(_small, "SMALL_MODEL", {**_small.SMALL_MODEL, "azimuth_step_deg": 0.5})
+    assert qs.spheres.small_database_path(tmp_path) != base
+    monkeypatch.undo()
+    monkeypatch.setattr(_small, "SMALL_MU", _small.SMALL_MU[:-1])
+    assert qs.spheres.small_database_path(tmp_path) != base
+    monkeypatch.undo()
+    assert qs.spheres.small_database_path(tmp_path) == base
+
+
+def test_the_source_model_is_a_valid_bvi_source_model():
+    qs.source.BVISourceModel.from_mapping(qs.spheres.SMALL_MODEL)
+
+
+@pytest.mark.parametrize(
+    "arguments",
+    [
+        {"gamma_deg": -6.0, "airspeed_kt": 73.0},
+        {"gamma_deg": -8.0, "airspeed_kt": 73.0},
+        {"gamma_deg": -6.0, "airspeed_kt": 93.0, "decel_g": 0.05, "final_airspeed_kt": 53.0},
+    ],
+)
+def test_the_grid_covers_the_chapter_5_approaches(arguments):
+    """Every control point of the demo's approaches (section 5.2.1, 5.2.2) lies inside the grid."""
+    traj = qs.trajectory.approach(qs.aircraft.load("AH-1"), **arguments)
+    mu, alpha_deg = np.asarray(traj.mu), np.rad2deg(np.asarray(traj.alpha_tpp))
+    assert qs.spheres.SMALL_MU[0] <= mu.min() and mu.max() <= qs.spheres.SMALL_MU[-1]
+    assert qs.spheres.SMALL_ALPHA_TPP_DEG[0] <= alpha_deg.min()
+    assert alpha_deg.max() <= qs.spheres.SMALL_ALPHA_TPP_DEG[-1]
