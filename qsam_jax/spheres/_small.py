@@ -24,10 +24,13 @@ from ._database import SphereDatabase, load
 
 SMALL_AIRCRAFT = "AH-1"
 # The grid covers the chapter-5 approaches the demo and the trend checks fly: the -2 to -8 deg
-# descents at 73 kt (mu = 0.165, alpha_TPP -1.4 to +6.6 deg) and the 93 -> 53 kt 0.05 g
-# deceleration at -6 deg (mu 0.12 to 0.21, alpha_TPP up to +8.1 deg).
-SMALL_MU = np.linspace(0.10, 0.24, 8)
-SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 10.5, 11)
+# descents at 73 kt (mu = 0.165, alpha_TPP -1.4 to +6.6 deg), the 93 -> 53 kt 0.05 g
+# deceleration at -6 deg (mu 0.12 to 0.21, alpha_TPP up to +8.1 deg), and that deceleration
+# flown by strategy 2 in 20 kt winds (section 5.3.4: 113 kt airspeed in the headwind, mu 0.255;
+# 33 kt at the end in the tailwind, mu 0.075 and alpha_TPP +12.2 deg); the SEL_av sweep of
+# Fig. 5.16 reaches alpha_TPP +13.5 deg at mu = 0.10 and R/S ~ 1100 ft/min.
+SMALL_MU = np.linspace(0.06, 0.26, 11)
+SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 13.5, 13)
 # Coarser than the seed's source model (BVISourceModel defaults) to build in minutes on two
 # cores: a 10 deg sphere grid, 1 deg azimuth steps and bands to 2.5 kHz, which hold the
 # A-weighted BVI energy (its peak bands are 0.5-2 kHz for the AH-1).
