@@ -8,6 +8,8 @@
   `spreading_db` (eq C.6), `absorption_db` (eq C.7), `arrival_time` (eq C.8),
   `reception_duration` (eq D.2), `bubble_radius`, `air_mass_ray`, `doppler_factor` (wind,
   section 5.3.1); `sound_exposure_level` (eq 5.5) and `area_average_db` (eq 5.6).
+- `sel_av_map`, `SelAvMap`: SEL and SEL_av of a grid of constant-speed approaches, one compiled
+  map over the cases (Fig. 5.16, 5.28, 5.32).
 """
 
 from ._geometry import (
@@ -27,15 +29,18 @@ from ._mapping import EXPOSURES, WEIGHTINGS, GroundNoise, map_noise
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import SEED_OBSERVERS, AbstractObservers, ObserverPlane, Observers, observers
 from ._sphere_lookup import sphere_energy
+from ._studies import SWEEP_SPACING_FT, SelAvMap, sel_av_map
 
 __all__ = [
     "EXPOSURES",
     "SEED_OBSERVERS",
+    "SWEEP_SPACING_FT",
     "WEIGHTINGS",
     "AbstractObservers",
     "GroundNoise",
     "ObserverPlane",
     "Observers",
+    "SelAvMap",
     "absorption_db",
     "air_mass_ray",
     "area_average_db",
@@ -46,6 +51,7 @@ __all__ = [
     "observers",
     "reception_duration",
     "resample_cubic",
+    "sel_av_map",
     "sound_exposure_level",
     "sphere_angles",
     "sphere_axes",

@@ -12,8 +12,13 @@ dissertation's figures, with units.
 - `maneuver_history`: a maneuver flown quasi-statically (Fig. 4.25-style panels).
 - `maneuver_simulation`: a flight model's maneuver, trim dashed (Fig. 4.25-4.32).
 - `trim_sweep`: longitudinal trim against airspeed and flight path angle (Fig. A.1).
+- `sel_contour_map`: SEL over the observer plane with the ground track (Fig. 5.9, 5.17-5.19, 5.26, 5.35).
+- `sla_time_histories`: SLA time histories at chosen observers (Fig. 5.9).
+- `sel_av_contours`: SEL_av over (mu, R/S) and (mu, gamma) (Fig. 5.16).
+- `sel_av_against_wind`: SEL_av against wind speed (Fig. 5.28, 5.32).
 """
 
+from ._ground import nearest_observers, sel_av_against_wind, sel_av_contours, sel_contour_map, sla_time_histories
 from ._maneuvers import maneuver_simulation, trim_sweep
 from ._performance import effective_inflow_angle_map
 from ._trajectory import maneuver_history, trajectory_profile
@@ -23,6 +28,11 @@ __all__ = [
     "effective_inflow_angle_map",
     "maneuver_history",
     "maneuver_simulation",
+    "nearest_observers",
+    "sel_av_against_wind",
+    "sel_av_contours",
+    "sel_contour_map",
+    "sla_time_histories",
     "trajectory_profile",
     "trim_sweep",
     "wind_strategy1_parameters",
