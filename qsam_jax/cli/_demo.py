@@ -1,4 +1,4 @@
-"""`qsam demo`: the stages of the Q-SAM chain that exist today, run on the built-in AH-1.
+"""`qsam demo`: the Q-SAM chain end to end on the built-in AH-1.
 
 Writes into the output directory:
 
@@ -7,8 +7,13 @@ Writes into the output directory:
   approaches at 73 kt and decelerating from 93 to 53 kt at 0.05 g;
 - `maneuver_slow_deceleration.nc`: the Fig. 4.25 maneuver flown quasi-statically;
 - the figures as PNG (Fig. 5.7, 5.24, 5.30, the approaches, the maneuver);
-- `summary.json`, last: which stages ran and which are pending, the seed checks, the
-  trajectories' sizes and durations. Its presence marks a complete run.
+- for each approach, mapped with the cached small AH-1 sphere database (built on first use,
+  a few minutes on two cores) on the seed's observer plane (Fig. 5.8), A-weighted with
+  absorption at 15 C and 40 %: `<approach>_sel_map.nc` / `.png` (SEL over the plane, SEL_av,
+  contours with the ground track) and `<approach>_histories.nc` / `.png` (SLA time histories
+  at the seed's observers A, B, C);
+- `summary.json`, last: the stages run, the seed checks, the trajectories' sizes and
+  durations, SEL_av and the observers' SEL of each approach. Its presence marks a complete run.
 """
 
 from __future__ import annotations
@@ -18,8 +23,8 @@ import pathlib
 
 import numpy as np
 
-from .. import __version__, aircraft, performance, plot, trajectory, units
-from . import _files, _state, _trajectory
+from .. import __version__, aircraft, ground, performance, plot, spheres, trajectory, units
+from . import _files, _map, _state, _trajectory
 
 DEMO_AIRCRAFT = "AH-1"
 
@@ -49,18 +54,24 @@ APPROACHES = {
 MANEUVER = "slow-deceleration"  # Fig. 4.25
 MANEUVER_FILES = f"maneuver_{MANEUVER.replace('-', '_')}"  # .nc and .png
 
-# Stages of the chain (DESIGN.md) that later versions add: (stage, what it will give).
-PENDING_STAGES = (
-    ("bvi-source-and-spheres", "BVI source model and radiation-sphere database (qsam spheres)"),
-    ("ground-noise-mapping", "ground noise mapping: SEL maps, time histories, SEL_av (qsam map)"),
-)
+# The mapping of section 5.2: the seed's plane and observers, A-weighting, absorption at the
+# seed's nominal 40 % humidity and the standard 15 C.
+MAP_OPTIONS = {
+    "weighting": "A",
+    "exposure": "arrival-spread",
+    "absorption": True,
+    "temperature_c": 15.0,
+    "relative_humidity": 40.0,
+    "pressure_kpa": units.STANDARD_PRESSURE_KPA,
+}
+N_TIME = 512
 
 
 def add_parser(subparsers) -> None:
     """Register `qsam demo`."""
     parser = subparsers.add_parser(
         "demo",
-        help="run the stages of the Q-SAM chain available in this version on the built-in AH-1",
+        help="run the Q-SAM chain end to end on the built-in AH-1 (states, approaches, ground noise)",
         description=__doc__.split("\n\n")[0] + " Files are written atomically; summary.json comes last.",
     )
     parser.add_argument(
@@ -142,22 +153,44 @@ def run(args: argparse.Namespace) -> int:
     print(f"ran      maneuver {MANEUVER!r} (Fig. 4.25): {history.time_s.shape[0]} control points")
     figures = _figures(ac, approaches, history, out)
     print(f"ran      figures: {', '.join(figures)}")
-    for _, gives in PENDING_STAGES:
-        print(f"pending  {gives}: not available yet in this version")
+    ground_noise = _ground_noise(approaches, out)
 
     summary = {
         "qsam_jax_version": __version__,
         "aircraft": ac.name,
         "stages": {
-            "run": ["aircraft", "quasi-static-states", "approach-trajectories", "maneuver", "figures"],
-            "pending": [stage for stage, _ in PENDING_STAGES],
+            "run": [
+                "aircraft", "quasi-static-states", "approach-trajectories", "maneuver", "figures",
+                "sphere-database", "ground-noise-mapping",
+            ],
         },
-        "pending_note": "; ".join(f"{gives}: not available yet in this version" for _, gives in PENDING_STAGES),
         "states": states,
         "trajectories": approach_summaries,
         "maneuver": {"name": MANEUVER, "n_control_points": int(history.time_s.shape[0])},
         "figures": figures,
+        **ground_noise,
     }
     _files.write_json(out / "summary.json", summary)
     print(f"wrote    {out / 'summary.json'}")
     return 0
+
+
+def _ground_noise(approaches: dict, out: pathlib.Path) -> dict:
+    """Both approaches mapped with the small AH-1 database: files, and their summary entries."""
+    db = _map.small_database()
+    plane, listed = ground.ObserverPlane(), ground.observers(ground.SEED_OBSERVERS)
+    by_name = dict(zip(APPROACHES, approaches.items(), strict=True))
+    entries = {
+        name: _map.write_ground_noise(
+            out, f"{name}_", db, traj, plane, listed, MAP_OPTIONS, n_time=N_TIME, title=description
+        )
+        for name, (description, traj) in by_name.items()
+    }
+    return {
+        "sphere_database": {"file": str(spheres.small_database_path()), "checksum": db.checksum, "n_spheres": int(db.complete.sum())},
+        "ground_noise": {
+            "options": MAP_OPTIONS,
+            "plane": {name: getattr(plane, name) for name in _map.PLANE},
+            "approaches": entries,
+        },
+    }

@@ -9,7 +9,7 @@ import sys
 import jax
 
 from .. import __version__
-from . import _demo, _pending, _spheres, _state, _trajectory
+from . import _demo, _map, _pending, _spheres, _state, _trajectory
 from . import _simulate
 
 # CPU-PERFORMANCE-NOTES.md: XLA's YNNPACK fusion made our all-pairs reductions 5-7x slower.
@@ -51,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     _trajectory.add_parser(subparsers)
     _demo.add_parser(subparsers)
     _spheres.add_parser(subparsers)
+    _map.add_parser(subparsers)
     _simulate.add_parser(subparsers)
     _pending.add_parsers(subparsers)
     return parser

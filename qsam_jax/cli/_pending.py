@@ -10,7 +10,6 @@ import argparse
 
 # command -> (what it will do, the stage it waits for)
 PENDING = {
-    "map": ("ground noise of a trajectory: SEL grid, SEL_av, time histories", "ground noise mapping"),
     "optimize": ("Appendix-D low-noise approach design", "the optimisation stage"),
 }
 

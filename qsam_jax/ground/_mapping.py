@@ -54,6 +54,9 @@ EXPOSURES = ("arrival-spread", "revolution")
 _DOPPLER_NODES = 17
 _DOPPLER_SPAN_MIN = 0.05
 _DB = 10.0 / math.log(10.0)  # 10 log10(x) = _DB ln(x)
+# Band centres the absorption model takes: ISO 9613-1's 50 Hz to 10 kHz nominal bands, to their
+# outer band edges (1/6 octave beyond the nominal centres).
+ABSORPTION_BANDS_HZ = (50.0 * 2.0 ** (-1 / 6), 10000.0 * 2.0 ** (1 / 6))
 
 
 class GroundNoise(eqx.Module):
@@ -328,17 +331,73 @@ def _map(
 
 @eqx.filter_jit
 def _refusals(traj: Trajectory, points, area_weights, sound_speed, needed: int):
-    """(a supersonic wind, too few valid elements, a supersonic element, an element not above
+    """(a supersonic wind, a wind at or above an element's airspeed, too few valid elements, a supersonic element, an element not above
     every observer, weightless observers), computed in one compiled call."""
     valid = traj.valid
     fastest = jnp.max(jnp.where(valid, jnp.maximum(traj.airspeed_ft_s, traj.groundspeed_ft_s), 0.0))
     lowest = jnp.min(jnp.where(valid, traj.z_ft, jnp.inf))
     return (
         jnp.abs(traj.wind_ft_s) >= sound_speed,
+        jnp.any(valid & (jnp.abs(traj.wind_ft_s) >= traj.airspeed_ft_s)),
         jnp.sum(valid) < needed,
         fastest >= sound_speed,
         lowest <= jnp.max(points[:, 2]),
         ~(jnp.sum(area_weights) > 0),
+    )
+
+
+def _check_absorption_bands(band_hz) -> None:
+    """Refuse band centres outside ISO 9613-1's frequency range, where the absorption (eq C.7) is not defined."""
+    band_hz = np.asarray(band_hz, dtype=float)
+    lower, upper = ABSORPTION_BANDS_HZ
+    outside = (band_hz < lower) | (band_hz > upper)
+    if outside.any():
+        raise ValueError(
+            f"db.band_hz = {band_hz[outside].tolist()} Hz: the absorption model (ISO 9613-1 / ANSI S1.26, eq C.7) "
+            f"needs one-third-octave bands within its 50 Hz - 10 kHz range, band centres in [{lower:.1f}, {upper:.0f}] Hz; "
+            "map with absorption=False, or use a database of those bands"
+        )
+
+
+def _check_wind_below_airspeed(traj: Trajectory) -> None:
+    """Refuse a wind at or above the airspeed of a valid element: the rotor would be in (or
+    behind) its own wake's rest frame, outside the quasi-static states the spheres hold."""
+    wind = abs(float(traj.wind_ft_s))
+    airspeed = np.asarray(traj.airspeed_ft_s, dtype=float)
+    slow = np.flatnonzero(np.asarray(traj.valid, dtype=bool) & (wind >= airspeed))
+    if slow.size:
+        n = int(slow[0])
+        kt = units.ft_s_to_kt
+        raise ValueError(
+            f"traj.wind_ft_s = {float(traj.wind_ft_s):.1f} ft/s ({float(kt(traj.wind_ft_s)):.1f} kt) is at or above "
+            f"the airspeed {airspeed[n]:.1f} ft/s ({float(kt(airspeed[n])):.1f} kt) at control point {n} "
+            f"(t = {float(traj.t_s[n]):.1f} s) and {slow.size - 1} more: the wind's speed must be below the airspeed, "
+            f"|wind| < {airspeed[np.asarray(traj.valid, dtype=bool)].min():.1f} ft/s for this trajectory"
+        )
+
+
+def _check_states_in_grid(db, traj: Trajectory) -> None:
+    """Refuse a trajectory whose valid control points leave the database's (mu, alpha_TPP) grid,
+    naming the first such point, the state it needs and the grid's range."""
+    dtype = np.asarray(db.mu).dtype  # compared as `db.select` will, in the database's precision
+    mu, alpha = np.asarray(traj.mu, dtype), np.asarray(traj.alpha_tpp, dtype)
+    mu_grid, alpha_grid = np.asarray(db.mu), np.asarray(db.alpha_tpp)
+    valid = np.asarray(traj.valid, dtype=bool)
+    inside = (mu >= mu_grid[0]) & (mu <= mu_grid[-1]) & (alpha >= alpha_grid[0]) & (alpha <= alpha_grid[-1])
+    outside = np.flatnonzero(valid & ~inside)
+    if outside.size == 0:
+        return
+    n = int(outside[0])
+    deg = np.rad2deg
+    raise ValueError(
+        f"traj leaves the sphere database's grid at {outside.size} of {int(valid.sum())} control points, first at "
+        f"control point {n} (t = {float(traj.t_s[n]):.1f} s, x = {float(traj.x_ft[n]):.0f} ft, "
+        f"airspeed {float(units.ft_s_to_kt(traj.airspeed_ft_s[n])):.1f} kt): it needs mu = {float(mu[n]):.4f}, "
+        f"alpha_tpp = {float(deg(alpha[n])):.2f} deg, and the grid holds mu in [{float(mu_grid[0]):.4f}, "
+        f"{float(mu_grid[-1]):.4f}], alpha_tpp in [{float(deg(alpha_grid[0])):.2f}, {float(deg(alpha_grid[-1])):.2f}] deg "
+        f"(the trajectory spans mu {float(mu[valid].min()):.4f} to {float(mu[valid].max()):.4f}, alpha_tpp "
+        f"{float(deg(alpha[valid].min())):.2f} to {float(deg(alpha[valid].max())):.2f} deg); extend the database, "
+        "or map with clamp=True to clamp the states onto it"
     )
 
 
@@ -431,16 +490,20 @@ def map_noise(
         coefficients = absorption_db_per_ft(band_hz, temperature_c, relative_humidity, pressure_kpa)
     else:
         coefficients = np.zeros(np.shape(band_hz))
-    if not clamp and is_concrete((db.mu, db.alpha_tpp, traj.mu, traj.alpha_tpp)):
-        # db.select refuses these too, but only once the mapping runs; refuse them before.
-        for name, states, grid in (("mu", traj.mu, db.mu), ("alpha_tpp", traj.alpha_tpp, db.alpha_tpp)):
-            grid = np.asarray(grid)  # NumPy: indexing a JAX array would be traced under an outer jit
-            check_range(f"traj.{name} (the sphere database's grid; clamp=True clamps)", states, grid[0], grid[-1])
+    if absorption:
+        _check_absorption_bands(band_hz)
+    if not clamp and is_concrete((db.mu, db.alpha_tpp, traj)):
+        _check_states_in_grid(db, traj)  # db.select refuses these too, but only once the mapping runs
     needed = 1 if n_time is None else 2
     points, weights = jnp.asarray(obs.points, dtype=dtype), jnp.asarray(obs.area_weights, dtype=dtype)
-    gale, few, fast, low, weightless = _refusals(traj, points, weights, jnp.asarray(sound_speed, dtype=dtype), needed)
+    if is_concrete(traj):
+        _check_wind_below_airspeed(traj)
+    gale, overtaken, few, fast, low, weightless = _refusals(
+        traj, points, weights, jnp.asarray(sound_speed, dtype=dtype), needed
+    )
     for bad, message in (
         (gale, "traj.wind_ft_s: the wind must be subsonic (the bubble must outrun it)"),
+        (overtaken, "traj.wind_ft_s: the wind must be slower than the airspeed at every control point"),
         (few, f"traj has fewer than {needed} valid elements (the time histories need two; n_time=None skips them)"),
         (fast, "traj: an element flies at or above the speed of sound (eq C.8, D.2 need M < 1)"),
         (low, "traj: a control point is at or below an observer's height; the rays need the helicopter above them"),

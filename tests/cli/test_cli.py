@@ -15,7 +15,7 @@ from qsam_jax import units
 from qsam_jax.cli import _files, _main, _spec, main
 
 COMMANDS = ("state", "trajectory", "demo", "spheres", "map", "optimize", "simulate")
-PENDING = ("map", "optimize")
+PENDING = ("optimize",)
 
 
 def _run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -184,12 +184,11 @@ def demo(tmp_path_factory):
     return out, json.loads((out / "summary.json").read_text())
 
 
-def test_demo_summary_lists_the_stages_run_and_pending(demo):
+def test_demo_summary_lists_the_stages_run(demo):
     _, summary = demo
-    assert "quasi-static-states" in summary["stages"]["run"]
-    assert "approach-trajectories" in summary["stages"]["run"]
-    assert set(summary["stages"]["pending"]) == {"bvi-source-and-spheres", "ground-noise-mapping"}
-    assert "not available yet" in summary["pending_note"]
+    for stage in ("quasi-static-states", "approach-trajectories", "sphere-database", "ground-noise-mapping"):
+        assert stage in summary["stages"]["run"]
+    assert "pending" not in summary["stages"]
 
 
 def test_demo_states_are_the_seeds_checks(demo):
@@ -216,6 +215,32 @@ def test_demo_writes_every_file_it_lists(demo):
             np.testing.assert_allclose(dataset["interface_x_ft"][-1], -500.0)
     decelerating = trajectories["decelerating"]["airspeed_kt_range"]
     np.testing.assert_allclose(decelerating, [53.0, 93.0], atol=0.2)
+    for entry in summary["ground_noise"]["approaches"].values():
+        assert set(entry["files"]) <= written
+
+
+def test_demo_sel_maps_and_histories_agree(demo):
+    """The plane's SEL at (2200, 0) ft, a grid point, is observer B's (section 5.2.1), mapped apart;
+    SEL_av is the area-weighted energy mean of the map (eq 5.6)."""
+    out, summary = demo
+    for name, entry in summary["ground_noise"]["approaches"].items():
+        with xr.open_dataset(out / f"{name}_sel_map.nc") as grid, xr.open_dataset(out / f"{name}_histories.nc") as at:
+            assert grid.sizes["x_ft"] * grid.sizes["y_ft"] == 10658  # the seed's plane, Fig. 5.8
+            b = list(at["name"].values).index("B")
+            assert float(grid["sel_db"].sel(x_ft=2200.0, y_ft=0.0)) == pytest.approx(float(at["sel_db"][b]), abs=1e-6)
+            weights, sel = grid["area_weight_ft2"].values, grid["sel_db"].values
+            mean = 10 * np.log10(np.sum(weights * 10 ** (sel / 10)) / np.sum(weights))
+            assert entry["sel_av_db"] == pytest.approx(mean, abs=1e-6)
+            assert np.isfinite(at["level_db"].values).any()
+
+
+def test_demo_deceleration_lowers_sel_below_the_decelerating_segment(demo):
+    """Section 5.2.2, Fig. 5.17: SEL under the 0.05 g deceleration (x ~ 5200 ft to 0) falls below the
+    constant-speed -6 deg approach's; at B (x = 2200 ft, below the track) ours falls by 20 dB."""
+    _, summary = demo
+    approaches = summary["ground_noise"]["approaches"]
+    constant, decelerating = (approaches[name]["observers"]["B"]["sel_db"] for name in ("constant_speed", "decelerating"))
+    assert decelerating < constant - 3.0
 
 
 @pytest.mark.parametrize("command", PENDING)

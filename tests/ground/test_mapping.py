@@ -299,16 +299,35 @@ def test_bad_trajectories_are_refused(uniform, element, ah1):
         mu=np.array([0.2, 0.3]), alpha_tpp=np.array([-0.5, 0.5]), psi=PSI, theta=THETA, band_hz=BANDS,
         spl_db=np.full((2, 2, PSI.size, THETA.size, BANDS.size), L0), radius_ft=R0,
     )
-    with pytest.raises(ValueError, match="traj.mu"):
-        ground.map_noise(narrow, element, FAR, n_time=None)  # mu = 0.165 is outside [0.2, 0.3]
+    # mu = 0.165 is outside [0.2, 0.3]: the message names the control point, its state and the grid
+    with pytest.raises(ValueError, match=r"control point 0 \(t = .* s, x = .* ft, airspeed 73.0 kt\): it needs "
+                       r"mu = 0.1649, alpha_tpp = -1.37 deg, and the grid holds mu in \[0.2000, 0.3000\], "
+                       r"alpha_tpp in \[-28.65, 28.65\] deg"):
+        ground.map_noise(narrow, element, FAR, n_time=None)
     ground.map_noise(narrow, element, FAR, n_time=None, clamp=True)
     high = ground.observers(np.array([[0.0, 0.0, 400.0]]))
     with pytest.raises(ValueError, match="at or below an observer"):
         ground.map_noise(uniform, element, high, n_time=None)
     with pytest.raises(ValueError, match="valid elements"):
         ground.map_noise(uniform, element, FAR, n_time=16)  # one element makes no history
-    gale = eqx.tree_at(lambda t: t.wind_ft_s, element, jnp.asarray(1200.0))
-    with pytest.raises(ValueError, match="subsonic"):
+    gale = eqx.tree_at(lambda t: t.wind_ft_s, element, jnp.asarray(-float(element.airspeed_ft_s[0])))
+    with pytest.raises(ValueError, match=r"traj.wind_ft_s = -123.2 ft/s \(-73.0 kt\) is at or above the airspeed "
+                       r"123.2 ft/s \(73.0 kt\) at control point 0"):
         ground.map_noise(uniform, gale, FAR, n_time=None)
+    with pytest.raises(Exception, match="slower than the airspeed"):  # traced: equinox's run-time error
+        eqx.filter_jit(lambda t: ground.map_noise(uniform, t, FAR, n_time=None).sel_db)(gale).block_until_ready()
     with pytest.raises(ValueError, match="sum to zero"):
         ground.map_noise(uniform, element, ground.observers(np.zeros((2, 3)), area_weights=[0.0, 0.0]), n_time=None)
+
+
+def test_bands_outside_the_absorption_model_are_refused(element):
+    """ISO 9613-1 gives absorption for the 50 Hz - 10 kHz bands; a 20 kHz band is refused unless absorption is off."""
+    bands = np.array([1000.0, 20000.0])
+    wide = qs.spheres.SphereDatabase.from_arrays(
+        mu=np.array([0.0, 0.5]), alpha_tpp=np.array([-0.5, 0.5]), psi=PSI, theta=THETA, band_hz=bands,
+        spl_db=np.full((2, 2, PSI.size, THETA.size, bands.size), L0), radius_ft=R0,
+    )
+    with pytest.raises(ValueError, match=r"db.band_hz = \[20000.0\] Hz: the absorption model .* absorption=False"):
+        ground.map_noise(wide, element, FAR, n_time=None)
+    levels = element_levels(wide, element, weighting="Z", absorption=False)
+    np.testing.assert_allclose(levels, L0 + 10 * np.log10(2) + 20 * np.log10(R0 / distances(element)), atol=1e-9)
