@@ -13,6 +13,17 @@ along the blade normal (+z), with the thin-aerofoil lift-curve slope a = 2 pi pe
 default (`BVISourceModel.lift_curve_slope`): only the additional lift due to the interactions,
 as the seed takes it (the steady trim loads are not part of the BVI source). The force on the
 fluid is -dL.
+
+Sources of each form: the seed's section 2.2.1 (blade-element theory, quasi-steady linear
+aerodynamics, "only the additional lift due to the BVI", the outer 40 % of the span, the
+quarter-chord lifting line) and 5.1.2 (2-D strip theory); U_T is the blade-element tangential
+velocity of Leishman, *Principles of Helicopter Aerodynamics*, 2nd ed., ch. 3 (forward flight,
+U_T = Omega r + V cos(alpha) sin(psi), here divided by Omega R: mu = V cos(alpha_TPP) / (Omega R),
+eq 2.22); the small-angle dL = 1/2 rho U_T^2 c a phi with phi = w / U_T (ch. 3, blade element
+theory; U_P is here the vortex-induced w alone). No unsteady (indicial) or compressibility
+correction: the seed notes that for parallel interactions quasi-steady aerodynamics
+"substantially over-predicts the unsteady loading" (its refs. [87, 88]), so absolute levels are
+relative, as it says of its own.
 """
 
 from __future__ import annotations

@@ -42,7 +42,8 @@ class BVISourceModel(eqx.Module):
       fifth changes the induced velocity on the blade by at most 0.45 % of its range (AH-1,
       mu 0.12 to 0.21; tests/source/test_wake.py) and band levels by < 0.02 dB.
     - `wake_step_deg`: wake-age spacing of the straight vortex segments, deg (5: halving it
-      changes P_av by 0.01 dB, bands within 30 dB of the maximum by up to 1.5 dB).
+      changes P_av by 0.01 dB, bands within 30 dB of the maximum by up to 1.5 dB at 0.5 deg
+      azimuth steps, 2.6 dB at 0.25 deg; from 2.5 deg, by 0.2 dB: tests/source/test_convergence.py).
     - `initial_core_chords`, `core_growth_deg`: eq 2.17, r_c / c = 0.05 sqrt(1 + psi_v / 70 deg).
     - `near_wake_cut_deg`: the blade's own tip vortex younger than this is left out of its
       airloads. That part of the vortex belongs to the blade's own (steady, in the rotating
@@ -56,7 +57,9 @@ class BVISourceModel(eqx.Module):
       strips are an eighth of a chord wide, the size of the vortex cores: halving them changes
       P_av by 0.01 dB and bands up to 2 kHz by up to 1.2 dB (AH-1, mu = 0.165, alpha_TPP = 3
       deg), whereas 16 strips were 0.4 dB and up to 20 dB off; the loads of an oblique
-      interaction vary along the span on the scale of the core.
+      interaction vary along the span on the scale of the core. On a 60 deg sphere with bands
+      to 2.5 kHz and 0.25 deg steps, 32 -> 64 strips changed bands within 30 dB of the maximum
+      by up to 6.3 dB; 64 -> 128 (wake 2.5 deg) by 0.2 dB (tests/source/test_convergence.py).
     - `lift_curve_slope`: a = 2 pi per rad (thin aerofoil, incompressible).
     - `azimuth_step_deg`: 0.3 deg, the seed's step ("to ensure that the parallel BVI is
       adequately represented"); 360 / step must be a whole multiple of the number of blades.

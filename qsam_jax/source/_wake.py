@@ -39,8 +39,14 @@ and drift aft at mu, so the integral is exact in closed form, piecewise:
   z = mu_z psi_v - lambda_0 psi_v (1 + E (x_0 + mu psi_v / 2) - E |y|^3),
   and once behind it: z = mu_z psi_v - 2 lambda_0 (1 - E|y|^3) x_v / mu,
 
-which are Beddoes' three forms as Leishman writes them (the last is the exact continuation:
-the integral inside the disk is 2 a lambda_0 (1 - E|y|^3) / mu, and x_v = mu psi_v - a).
+which are Beddoes' three forms as Leishman writes them (2nd ed., ch. 10, "Beddoes's
+generalized wake model", eq 10.81-10.86: the field 10.81-10.82, the height as the free-stream
+term plus the path integral of the induced inflow 10.83, and its three cases 10.84-10.86);
+the last is the exact continuation: the integral inside the disk is 2 a lambda_0 (1 - E|y|^3) /
+mu, and x_v = mu psi_v - a. Reviewed against those forms: lambda_0 is the *induced* part of
+the inflow (momentum theory's v_I / (Omega R)), the free-stream part mu_z enters separately,
+and E = |chi| / 2 takes the skew angle of eq 2.6 measured from the disk normal (0 in hover,
+90 deg for an in-plane wake), as Beddoes' E = chi and Leishman's chi / 2 do.
 With ``wake_inflow="uniform"`` lambda_i = lambda_0 everywhere, z = (mu_z - lambda_0) psi_v.
 Beddoes' inflow jumps at the disk's rear edge, so the heights, continuous in psi_o and psi_v,
 have kinks there (at x_0 = 0 and at the exit age), and so do the airloads.
