@@ -12,6 +12,10 @@ dissertation's figures, with units.
 - `maneuver_history`: a maneuver flown quasi-statically (Fig. 4.25-style panels).
 - `maneuver_simulation`: a flight model's maneuver, trim dashed (Fig. 4.25-4.32).
 - `trim_sweep`: longitudinal trim against airspeed and flight path angle (Fig. A.1).
+- `sphere_map`, `sphere_maps`: radiation-sphere SPL on an equal-area map (Fig. 2.7, 2.8, 5.4, 5.5).
+- `average_power_map`: P_av over (mu, alpha_TPP), (mu, R/S), (mu, gamma) or the inflow angles
+  (Fig. 2.9, 5.6), with the zero effective-inflow line.
+- `intersection_loci`: blade-vortex intersection locations in the tip-path plane (Fig. 2.1).
 - `sel_contour_map`: SEL over the observer plane with the ground track (Fig. 5.9, 5.17-5.19, 5.26, 5.35).
 - `sla_time_histories`: SLA time histories at chosen observers (Fig. 5.9).
 - `sel_av_contours`: SEL_av over (mu, R/S) and (mu, gamma) (Fig. 5.16).
@@ -21,11 +25,26 @@ dissertation's figures, with units.
 from ._ground import nearest_observers, sel_av_against_wind, sel_av_contours, sel_contour_map, sla_time_histories
 from ._maneuvers import maneuver_simulation, trim_sweep
 from ._performance import effective_inflow_angle_map
+from ._spheres import (
+    average_power_map,
+    average_power_ordinate,
+    equal_area_projection,
+    flight_path_angle,
+    intersection_loci,
+    sphere_map,
+    sphere_maps,
+    zero_effective_inflow_alpha,
+)
 from ._trajectory import maneuver_history, trajectory_profile
 from ._wind import wind_strategy1_parameters, wind_strategy2_parameters
 
 __all__ = [
+    "average_power_map",
+    "average_power_ordinate",
     "effective_inflow_angle_map",
+    "equal_area_projection",
+    "flight_path_angle",
+    "intersection_loci",
     "maneuver_history",
     "maneuver_simulation",
     "nearest_observers",
@@ -33,8 +52,11 @@ __all__ = [
     "sel_av_contours",
     "sel_contour_map",
     "sla_time_histories",
+    "sphere_map",
+    "sphere_maps",
     "trajectory_profile",
     "trim_sweep",
     "wind_strategy1_parameters",
     "wind_strategy2_parameters",
+    "zero_effective_inflow_alpha",
 ]
