@@ -2,11 +2,13 @@
 
 - `qsam simulate trim AIRCRAFT --airspeed-kt A:B:N --gamma-deg A:B:N --out DIR` writes
   `trim.nc` (every `TrimState` field over airspeed x flight path angle) and `trim.png` (Fig. A.1).
-- `qsam simulate maneuver NAME|FILE.toml [--order 1|2|4] [--inverse|--forward] --out DIR` writes
-  `inverse.nc` and `inverse.png` (the seed's panels, trim dashed); with `--forward` also
+- `qsam simulate maneuver NAME|FILE.toml [--order 1|2|3|4] [--inverse|--forward [--controls KIND]] --out DIR`
+  writes `inverse.nc` and `inverse.png` (the seed's panels, trim dashed); with `--forward` also
   `forward.nc` and `forward.png`, the time integration under the controls the inverse
-  simulation found (a round trip); then `summary.json`, last, with the quasi-static verdict
-  (`performance.quasi_static_report`). Its presence marks a complete run.
+  simulation found (a round trip; `--controls` picks which: effective alpha_TPP and T, path
+  alpha_TPP and gamma, or the pilot's pitch controls, collective and cyclic, for order 4); then
+  `summary.json`, last, with the quasi-static verdict (`performance.quasi_static_report`). Its
+  presence marks a complete run.
 """
 
 from __future__ import annotations
@@ -73,8 +75,8 @@ def add_parser(subparsers) -> None:
         "maneuver",
         help="a named or TOML-described maneuver through a flight model (section 3.3, 4.3)",
         description=(
-            "Inverse simulation of a maneuver V(t), gamma(t) with the first-, second- or fourth-order\n"
-            "model; --forward also integrates the model under the alpha_TPP(t), T(t) it found.\n"
+            "Inverse simulation of a maneuver V(t), gamma(t) with the first- to fourth-order model;\n"
+            "--forward also integrates the model under the controls it found (--controls).\n"
             f"Named maneuvers: {', '.join(trajectory.PRESETS)}."
         ),
         epilog=(
@@ -93,6 +95,14 @@ def add_parser(subparsers) -> None:
     mode.add_argument("--inverse", dest="forward", action="store_false", help="inverse simulation only (default)")
     mode.add_argument("--forward", dest="forward", action="store_true", help="then integrate under the controls found")
     man.set_defaults(forward=False)
+    man.add_argument(
+        "--controls",
+        choices=tuple(performance.CONTROL_KINDS),
+        help=(
+            "the controls --forward integrates under: effective (alpha_TPP, T), path (alpha_TPP, gamma) "
+            "or pitch (collective, cyclic; order 4); default the model's own (order 3: path, else effective)"
+        ),
+    )
     man.add_argument("--dt", type=float, help="time step in seconds (default half a rotor revolution)")
     man.add_argument("--points", type=int, help="number of times across the maneuver instead of --dt")
     man.add_argument(
@@ -225,6 +235,12 @@ def run_maneuver(args: argparse.Namespace) -> int:
     """Inverse simulation (and with --forward the round trip); files, then summary.json."""
     if args.dt is not None and args.points is not None:
         raise ValueError("give --dt or --points, not both")
+    if args.controls is not None:
+        kinds = performance.LONGITUDINAL_MODELS[args.order].control_kinds
+        if not args.forward:
+            raise ValueError("--controls is for --forward")
+        if args.controls not in kinds:
+            raise ValueError(f"--controls {args.controls} is not one the order-{args.order} model takes: {', '.join(kinds)}")
     man = _maneuver(args.maneuver)
     ac = aircraft.load(args.aircraft)
     grid = {"dt": args.dt, "n": args.points}
@@ -236,9 +252,12 @@ def run_maneuver(args: argparse.Namespace) -> int:
     forward = None
     if args.forward:
         start = performance.trim(ac, float(inverse.airspeed_ft_s[0]), float(inverse.gamma[0]))
-        forward = performance.time_integration(ac, inverse, args.order, initial_trim=start)
+        forward = performance.time_integration(
+            ac, inverse, args.order, initial_trim=start, control_kind=args.controls
+        )
         summary["forward"] = {
             **_describe(forward, omega),
+            "control_kind": forward.attrs["control_kind"],
             "max_airspeed_error_ft_s": float(np.abs(forward.airspeed_ft_s - inverse.airspeed_ft_s).max()),
             "max_gamma_error_deg": float(units.rad_to_deg(np.abs(forward.gamma - inverse.gamma).max())),
         }

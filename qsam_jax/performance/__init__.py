@@ -1,6 +1,8 @@
 """Quasi-static rotor performance: inflow (Ch. 2.1), tip-path-plane force balances (Ch. 3.2), eq 5.1."""
 
 from ._flight_models import (
+    CONTROL_KINDS,
+    AbstractControls,
     AbstractLongitudinalModel,
     EffectiveControls,
     FirstOrderModel,
@@ -9,7 +11,10 @@ from ._flight_models import (
     LONGITUDINAL_MODELS,
     LongitudinalSolution,
     ManeuverKinematics,
+    PathControls,
+    PitchControls,
     SecondOrderModel,
+    ThirdOrderModel,
     pitch_rate_control_increments,
 )
 from ._inflow import (
@@ -55,7 +60,9 @@ from ._trim import TrimState, trim
 from ._trim_parameters import TrimParameters, available_trim_parameters, load_trim_parameters
 
 __all__ = [
+    "AbstractControls",
     "AbstractLongitudinalModel",
+    "CONTROL_KINDS",
     "EffectiveControls",
     "FORMS",
     "FirstOrderModel",
@@ -66,11 +73,14 @@ __all__ = [
     "ManeuverKinematics",
     "ORDERS_AGREE_ALPHA_DEG",
     "ORDERS_AGREE_PITCH_DEG",
+    "PathControls",
+    "PitchControls",
     "QUASI_STATIC_PITCH_RATE_LIMIT",
     "SecondOrderModel",
     "QUASI_STATIC_ACCEL_LIMIT_G",
     "QUASI_STATIC_JERK_LIMIT_G_S",
     "QuasiStaticState",
+    "ThirdOrderModel",
     "TrimParameters",
     "TrimState",
     "available_trim_parameters",

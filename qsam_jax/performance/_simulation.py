@@ -18,13 +18,14 @@ import numpy as np
 import xarray as xr
 from jaxtyping import Array, ArrayLike, Float
 
-from .._validation import check_range
+from .._validation import check_choice, check_range
 from ..aircraft import Rotorcraft
 from . import _trim
 from ._flight_models import (
+    CONTROL_KINDS,
     LONGITUDINAL_MODELS,
+    AbstractControls,
     AbstractLongitudinalModel,
-    EffectiveControls,
     ForwardProblem,
     LongitudinalSolution,
     ManeuverKinematics,
@@ -227,7 +228,8 @@ def inverse_simulation(
 
     - `ac`: the `Rotorcraft` (with built-in trim parameters, or give `params`).
     - `man`: a `qsam_jax.trajectory.Maneuver`.
-    - `order`: 1, 2 or 4 (`FirstOrderModel`, `SecondOrderModel`, `FourthOrderModel`), or a model.
+    - `order`: 1, 2, 3 or 4 (`FirstOrderModel`, `SecondOrderModel`, `ThirdOrderModel`,
+      `FourthOrderModel`), or a model.
     - `params`: the `TrimParameters`; `None` loads those of `ac.name`.
     - `dt`, `n`: the time grid, `man.times(dt, n)`; neither given, half a rotor revolution
       (the fourth order's step of eq 3.38) across the maneuver's window.
@@ -254,18 +256,31 @@ def inverse_simulation(
     return _dataset(ac, params, solution, model, attrs, jerk=kinematics.jerk_ft_s3)
 
 
-def _as_controls(controls) -> EffectiveControls:
-    """`EffectiveControls` as given, or read from a Dataset's alpha_tpp and thrust_over_weight."""
-    if isinstance(controls, EffectiveControls):
-        return controls
-    if isinstance(controls, xr.Dataset):
-        missing = [name for name in ("alpha_tpp", "thrust_over_weight") if name not in controls]
-        if missing:
-            raise ValueError(f"controls Dataset lacks {missing!r} (the effective controls over 'time')")
-        return EffectiveControls(
-            *(jnp.asarray(controls[name].values) for name in ("time", "alpha_tpp", "thrust_over_weight"))
+def _as_controls(controls, model: AbstractLongitudinalModel, control_kind: str | None) -> AbstractControls:
+    """The controls as given, or read from a Dataset over `time` (such as `inverse_simulation`'s):
+    those of `control_kind`, by default the model's first; refused where the model takes none such."""
+    kinds = model.control_kinds
+    if isinstance(controls, AbstractControls):
+        kind = controls.kind
+    elif isinstance(controls, xr.Dataset):
+        kind = kinds[0] if control_kind is None else control_kind
+        check_choice("control_kind", kind, tuple(CONTROL_KINDS))
+    else:
+        raise ValueError(f"controls must be an AbstractControls or an xarray.Dataset, not {type(controls).__name__}")
+    if control_kind is not None and kind != control_kind:
+        raise ValueError(f"control_kind = {control_kind!r} but the controls given are {kind!r} ({type(controls).__name__})")
+    if kind not in kinds:
+        raise ValueError(
+            f"{type(model).__name__} (order {model.order}) is not driven by {kind!r} controls; it takes {list(kinds)}"
         )
-    raise ValueError(f"controls must be an EffectiveControls or an xarray.Dataset, not {type(controls).__name__}")
+    if isinstance(controls, AbstractControls):
+        return controls
+    cls = CONTROL_KINDS[kind]
+    missing = [name for name in ("time", *cls.variables) if name not in controls.variables]
+    if missing:
+        raise ValueError(f"controls Dataset lacks {missing!r} (the {kind} controls over 'time')")
+    dtype = jnp.result_type(float)
+    return cls(*(jnp.asarray(controls[name].values, dtype=dtype) for name in ("time", *cls.variables)))
 
 
 @eqx.filter_jit
@@ -288,6 +303,12 @@ def _integrate(model, problem: ForwardProblem, y0, ts, rtol, atol, max_steps):
 
 
 @eqx.filter_jit
+def _initial_state(model, trim: TrimState, problem: ForwardProblem, t0):
+    trim = jax.tree.map(lambda leaf: jnp.asarray(leaf, dtype=t0.dtype), trim)
+    return model.initial_state(trim, problem, t0)
+
+
+@eqx.filter_jit
 def _solution(model, ts, ys, problem: ForwardProblem) -> LongitudinalSolution:
     """The model's rotor state and controls at the integrated states, compiled once per shape."""
     return model.solution(ts, ys, problem)
@@ -295,39 +316,49 @@ def _solution(model, ts, ys, problem: ForwardProblem) -> LongitudinalSolution:
 
 def time_integration(
     ac: Rotorcraft,
-    controls: EffectiveControls | xr.Dataset,
+    controls: AbstractControls | xr.Dataset,
     order: int | AbstractLongitudinalModel = 2,
     *,
     initial_trim: TrimState,
+    control_kind: str | None = None,
     t: ArrayLike | None = None,
     params: TrimParameters | None = None,
     rtol: float = 1e-8,
     atol: float = 1e-8,
     max_steps: int = 16384,
 ) -> xr.Dataset:
-    """The trajectory flown under given effective controls alpha_TPP(t), T(t)/W (section 3.3).
+    """The trajectory flown under given control histories (section 3.3, time integration).
 
     **Arguments:**
 
     - `ac`: the `Rotorcraft`.
-    - `controls`: `EffectiveControls`, or a Dataset over `time` holding `alpha_tpp` and
-      `thrust_over_weight` (such as `inverse_simulation`'s); interpolated linearly.
-    - `order`: 1, 2 or 4, or a model. The first order reads alpha_TPP only (T = W) and holds
-      gamma at the initial trim's.
+    - `controls`: `EffectiveControls` (alpha_TPP, T/W), `PathControls` (alpha_TPP, gamma,
+      dgamma/dt) or `PitchControls` (collective theta_0.75, longitudinal cyclic theta_1s), or a
+      Dataset over `time` holding their variables (such as `inverse_simulation`'s);
+      interpolated linearly between its times.
+    - `order`: 1, 2, 3 or 4, or a model. Each takes some kinds of controls (`control_kinds`):
+      order 1 "effective" (alpha_TPP only, gamma held at the initial trim's, eq 3.12) or "path"
+      (eq 3.30); order 2 "effective" (eq 3.28); order 3 "path" (eq 3.34); order 4 "effective"
+      (eq 3.35) or "pitch" (the collective and cyclic, eq 3.36: the open-loop helicopter).
     - `initial_trim`: the steady state at the first time (a scalar `TrimState` from `trim`):
-      V, gamma, theta, with q = 0.
+      V, gamma, theta, with q = 0 (the third order starts at the attitude that balances its
+      moment under the controls at t[0]).
+    - `control_kind`: which controls to read from a Dataset: "effective", "path" or "pitch";
+      `None` takes the model's first (order 3: "path", the others "effective").
     - `t`: increasing output times within the controls' span; integration starts at t[0]
       (default: the controls' times).
     - `params`: the `TrimParameters`; `None` loads those of `ac.name`.
     - `rtol`, `atol`, `max_steps`: diffrax's PID step-size control of the Tsit5 solver.
 
     **Returns:** a Dataset over `time` like `inverse_simulation`'s (without jerk and the eq 3.23
-    estimate): the integrated states, the controls and the rotor state they give, the trim values.
+    estimate): the integrated states, the controls and the rotor state they give, the trim
+    values; `attrs["control_kind"]` says which controls drove it.
 
-    **Raises:** `ValueError` for bad times, an unknown order, a failed integration or inner solve.
+    **Raises:** `ValueError` for bad times, an unknown order, controls the model does not take
+    or a Dataset lacking them, a failed integration or inner solve.
     """
     model = _model(order)
-    controls = _as_controls(controls)
+    controls = _as_controls(controls, model, control_kind)
     ac, params = _arrays(ac, params)
     span = np.asarray(controls.time_s)
     ts = jnp.asarray(span if t is None else t, dtype=jnp.result_type(float))
@@ -338,12 +369,13 @@ def time_integration(
     if np.shape(initial_trim.airspeed_ft_s) != ():
         raise ValueError("initial_trim must be one trim state (a scalar TrimState)")
     problem = ForwardProblem(ac, params, controls, jnp.asarray(initial_trim.gamma, dtype=ts.dtype))
-    ys, result = _integrate(model, problem, model.initial_state(initial_trim), ts, rtol, atol, max_steps)
+    y0 = _initial_state(model, initial_trim, problem, ts[0])
+    ys, result = _integrate(model, problem, y0, ts, rtol, atol, max_steps)
     if result != diffrax.RESULTS.successful:
         raise ValueError(f"time integration ({type(model).__name__}) failed: {diffrax.RESULTS[result]}")
     solution = _solution(model, ts, ys, problem)
     _refuse_unconverged(solution, f"time integration ({type(model).__name__})")
-    return _dataset(ac, params, solution, model, {"kind": "time integration"})
+    return _dataset(ac, params, solution, model, {"kind": "time integration", "control_kind": controls.kind})
 
 
 def quasi_static_report(

@@ -261,7 +261,11 @@ _PRESETS = {
     "extreme-stop": lambda: _table_3_1(0.4, 2.0, 2.6),
     # Fig. 4.25: -5 deg, 90 -> 40 kt, 0.075 g; c = 0.5/s assumed (Table 3.1 case 1): t0 = 17.47 s.
     "slow-deceleration": lambda: {**_ninety_to_forty(0.075, 0.5), "gamma0": -5.0 * _DEG},
-    # Fig. 4.27: 0.5 g, 50 kt in a little over 10 s; 90 -> 40 kt, level and c = 2/s assumed: t0 = 2.59 s.
+    # Fig. 4.27 (section 4.3.1): "an idealized 0.5g extreme quick stop", "a velocity reduction of
+    # 50 knots ... in a little over 10 seconds"; 90 -> 40 kt and level assumed. The seed gives no c:
+    # c = 2/s is Table 3.1 case 3's, whose settled window (2 t0 + 12/c = 11.2 s here) the table
+    # calls "10 s", so it matches the text's duration (c = 5.6/s, which eq 3.23 needs for the
+    # text's "of the order of 40 deg per sec", would take 7.4 s). t0 = 2.59 s from Delta V.
     "extreme-quick-stop": lambda: _ninety_to_forty(0.5, 2.0),
     "path-transition": _path_transition,
     # Fig. 4.30-4.31: gamma_EFF = -4.3 deg held, from a -4.3 deg descent at 90 kt through level
@@ -282,7 +286,7 @@ def maneuver(name: str, **overrides) -> Maneuver:
     | `"quick-stop"` | Table 3.1 case 2 | 80 -> 40 kt, level, 0.25 g, c = 1/s, t0 = 4.2 s, eq 3.47 |
     | `"extreme-stop"` | Table 3.1 case 3 | 80 -> 40 kt, level, 0.4 g, c = 2/s, t0 = 2.6 s, eq 3.47 |
     | `"slow-deceleration"` | Fig. 4.25 | -5 deg, 90 -> 40 kt, 0.075 g peak, eq 3.46 [c = 0.5/s as case 1; t0 = 17.47 s] |
-    | `"extreme-quick-stop"` | Fig. 4.27 | 0.5 g, 50 kt [90 -> 40 kt, level, c = 2/s; t0 = 2.59 s from Delta V] |
+    | `"extreme-quick-stop"` | Fig. 4.27 | 0.5 g, 50 kt in a little over 10 s [90 -> 40 kt, level, c = 2/s as case 3: an 11.2 s window; t0 = 2.59 s from Delta V] |
     | `"path-transition"` | Fig. 4.28-4.29 | 70 kt, gamma -4 deg at t = 0, 0.05 g normal [0 -> -8 deg; c_gamma = 0.390/s] |
     | `"gamma-effective"` | Fig. 4.30-4.32 | gamma_EFF = -4.3 deg, 0.075 g [90 -> 40 kt, c = 0.5/s, t0 = 17.47 s] |
 

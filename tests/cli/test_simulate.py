@@ -57,15 +57,20 @@ def test_maneuver_writes_the_inverse_simulation_and_the_quasi_static_verdict(slo
         assert {"collective", "cyclic", "pitch", "trim_pitch", "pitch_rate_estimate"} <= set(ds.data_vars)
 
 
-def test_forward_integrates_the_controls_back_to_the_prescribed_trajectory(capsys, tmp_path):
+@pytest.mark.parametrize("order, controls, kind", [("1", (), "effective"), ("4", ("--controls", "pitch"), "pitch")])
+def test_forward_integrates_the_controls_back_to_the_prescribed_trajectory(capsys, tmp_path, order, controls, kind):
     code, out, err = _run(
-        capsys, "simulate", "maneuver", "slow-deceleration", "--order", "1", "--forward", "--points", POINTS,
-        "--out", str(tmp_path),
+        capsys, "simulate", "maneuver", "slow-deceleration", "--order", order, "--forward", *controls,
+        "--points", POINTS, "--out", str(tmp_path),
     )
     assert (code, err) == (0, "") and "within the quasi-static limits" in out
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["forward"]["max_airspeed_error_ft_s"] < 2e-3
+    assert summary["forward"]["control_kind"] == kind
+    # The round trip's tolerance of tests/performance/test_flight_models.py.
+    assert summary["forward"]["max_airspeed_error_ft_s"] < 5e-3
     assert {"forward.nc", "forward.png"} <= {p.name for p in tmp_path.iterdir()}
+    with xr.open_dataset(tmp_path / "forward.nc") as ds:
+        assert ds.attrs["control_kind"] == kind and ds.attrs["kind"] == "time integration"
 
 
 def test_a_toml_maneuver_starts_from_a_preset_in_the_users_units(capsys, tmp_path):
@@ -84,7 +89,10 @@ def test_a_toml_maneuver_starts_from_a_preset_in_the_users_units(capsys, tmp_pat
     [
         (("maneuver", "extreme-quick-stop"), "beyond the quasi-static bounds"),
         (("maneuver", "hover-turn"), "maneuver name = 'hover-turn' is not one of"),
-        (("maneuver", "slow-deceleration", "--order", "3"), "invalid choice: 3"),
+        (("maneuver", "slow-deceleration", "--order", "5"), "invalid choice: 5"),
+        (("maneuver", "slow-deceleration", "--order", "2", "--forward", "--controls", "pitch"),
+         "--controls pitch is not one the order-2 model takes: effective"),
+        (("maneuver", "slow-deceleration", "--controls", "path"), "--controls is for --forward"),
         (("maneuver", "slow-deceleration", "--dt", "0.1", "--points", "10"), "--dt or --points, not both"),
         (("maneuver", "missing.toml"), "does not exist"),
         (("trim", "AH-1"), "no trim parameters for 'AH-1'"),

@@ -5,6 +5,7 @@ Bell 206B of Appendix A (trim parameters of qsam_jax/data/trim/Bell206B.toml, se
 Every maneuver is sampled at the same N times, so that each model compiles once for the file.
 """
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -33,16 +34,16 @@ def omega(ac):
 
 @pytest.fixture(scope="module")
 def slow(ac):
-    """Fig. 4.25: -5 deg, 90 -> 40 kt, 0.075 g peak; second and fourth order."""
+    """Fig. 4.25: -5 deg, 90 -> 40 kt, 0.075 g peak; second, third and fourth order."""
     man = qs.trajectory.maneuver("slow-deceleration")
-    return {order: P.inverse_simulation(ac, man, order, n=N) for order in (2, 4)}
+    return {order: P.inverse_simulation(ac, man, order, n=N) for order in (2, 3, 4)}
 
 
 @pytest.fixture(scope="module")
 def quick(ac):
     """Fig. 4.27: the idealised 0.5 g quick stop, far past the quasi-static bounds."""
     man = qs.trajectory.maneuver("extreme-quick-stop")
-    return {order: P.inverse_simulation(ac, man, order, n=N, allow_beyond_quasi_static=True) for order in (2, 4)}
+    return {order: P.inverse_simulation(ac, man, order, n=N, allow_beyond_quasi_static=True) for order in (2, 3, 4)}
 
 
 # --- Fig. 4.25-4.26: the slow deceleration ---------------------------------------------------------
@@ -114,15 +115,23 @@ def test_slow_deceleration_is_quasi_static_and_the_quick_stop_is_not(ac):
 def test_quick_stop_tilts_the_disk_over_25_deg_at_tens_of_degrees_per_second(quick):
     fourth = quick[4]
     spread = lambda name: DEG(float(fourth[name].max() - fourth[name].min()))  # noqa: E731
-    # Seed: "a change in tip-path plane angle and helicopter pitch attitude of more than 25 deg".
-    # alpha_TPP: 29.3 deg. The attitude: 22.0 deg, the rest taken up by the flapping that holds
-    # the stabilizer's moment at large fuselage angle of attack (assumed stabilizer, hub height).
+    # Seed (section 4.3.1): "a change in tip-path plane angle and helicopter pitch attitude of
+    # more than 25 deg". alpha_TPP: 29.3 deg here. The attitude: 22.0 deg (seed > 25), the rest
+    # taken up by the flapping that holds the stabilizer's moment at large fuselage angle of
+    # attack (assumed stabilizer and hub height, data/trim/Bell206B.toml): a difference we keep.
     assert spread("alpha_tpp") > 25.0 and spread("pitch") > 20.0
-    # Seed: pitch rates "of the order of 40 deg per sec"; here 14.0 (q) and 14.8 (q_TPP) deg/s,
-    # with eq 3.23 giving 14.8: its jerk term (c / 4) 0.5 g / g for the preset's assumed c = 2/s
-    # (c = 5/s would give about 36 deg/s).
-    assert 10.0 < DEG(float(np.abs(fourth.pitch_rate).max())) < 60.0
-    assert 10.0 < DEG(float(np.abs(fourth.tpp_pitch_rate).max())) < 60.0
+    # Seed: pitch rates "of the order of 40 deg per sec"; here 14.0 (q) and 14.8 (q_TPP) deg/s.
+    # The preset's c = 2/s matches the seed's "50 knots in a little over 10 seconds" (an 11.2 s
+    # window, as Table 3.1 case 3's "10 s"); eq 3.23's jerk term (c / 4) 0.5 g / g then gives
+    # 14.5 deg/s, and 40 deg/s would need c = 5.6/s, a 7.4 s maneuver: the seed's two numbers
+    # do not fit one sigmoid of eq 3.46, and we keep its duration.
+    q_peak, q_tpp_peak = (DEG(float(np.abs(fourth[name]).max())) for name in ("pitch_rate", "tpp_pitch_rate"))
+    assert 10.0 < q_peak < 60.0 and 10.0 < q_tpp_peak < 60.0
+    assert q_tpp_peak == pytest.approx(DEG(float(np.abs(fourth.pitch_rate_estimate).max())), rel=0.1)
+    # The third order (eq 3.34, forces uncoupled from the pitch) gives the same picture.
+    third = quick[3]
+    assert DEG(float(third.alpha_tpp.max() - third.alpha_tpp.min())) > 25.0
+    assert 10.0 < DEG(float(np.abs(third.pitch_rate).max())) < 60.0
 
 
 # --- Fig. 4.28-4.29: the flight-path-angle transition ------------------------------------------------
@@ -144,23 +153,123 @@ def test_path_transition_peak_bvi_between_minus_4_and_minus_5_deg(ac, omega):
     assert DEG(float(np.abs(out.cyclic - out.trim_cyclic).max())) < 0.25
 
 
+# --- Fig. 4.30-4.32: the constant gamma-effective maneuver --------------------------------------------
+
+
+def test_gamma_effective_maneuver_is_flown_on_the_cyclic_at_near_zero_effective_inflow(ac):
+    out = P.inverse_simulation(ac, qs.trajectory.maneuver("gamma-effective"), 2, n=N)
+    airspeed_kt, chi = qs.units.ft_s_to_kt(out.airspeed_ft_s.values), DEG(out.effective_inflow_angle.values)
+    # Seed: "collective input changes very little", "the cyclic pitch input is the primary
+    # control": 0.63 deg of collective here (trim along the way: 1.15), 2.18 deg of cyclic.
+    collective, cyclic = (DEG(float(np.ptp(out[name].values))) for name in ("collective", "cyclic"))
+    assert collective < 1.0 and cyclic > 2.0 * collective
+    # "very low load factors": T/W within 4 % of 1 while the path flattens from -4.3 deg to level.
+    assert float(np.abs(out.thrust_over_weight - 1.0).max()) < 0.05
+    assert DEG(float(out.gamma.max())) > -0.01 and DEG(float(out.gamma.min())) == pytest.approx(-4.29, abs=0.01)
+    # "about 20 seconds" at 0.075 g: dV/dt within 5 % of its peak for 23 s.
+    accel = np.abs(out.accel_ft_s2.values)
+    assert 18.0 < float(np.ptp(out.time.values[accel >= 0.95 * accel.max()])) < 25.0
+    # The effective inflow angle "remains close to zero during the first half" (-0.66 to -0.15
+    # deg above 60 kt) and "becomes progressively more negative" below 60 kt (-3.2 deg at 40 kt).
+    fast = airspeed_kt > 60.0
+    assert np.all(np.abs(chi[fast]) < 1.0)
+    assert np.all(np.diff(chi[~fast]) < 0.05) and chi[-1] < -2.5
+
+
 # --- time integration and the round trip --------------------------------------------------------------
 
+ROUND_TRIPS = [(1, "effective"), (1, "path"), (2, "effective"), (3, "path"), (4, "effective"), (4, "pitch")]
 
-@pytest.mark.parametrize("order", [1, 2, 4])
-def test_inverse_then_time_integration_returns_the_prescribed_trajectory(ac, slow, order):
+
+@pytest.mark.parametrize("order, kind", ROUND_TRIPS)
+def test_inverse_then_time_integration_returns_the_prescribed_trajectory(ac, slow, order, kind):
     man = qs.trajectory.maneuver("slow-deceleration")
     inverse = slow[order] if order in slow else P.inverse_simulation(ac, man, order, n=N)
     start = P.trim(ac, float(inverse.airspeed_ft_s[0]), float(inverse.gamma[0]))
-    forward = P.time_integration(ac, inverse, order, initial_trim=start)
-    # Linear interpolation of the controls between the 0.147 s samples is the error left:
-    # |dV| 1e-3 ft/s at most, |dgamma| 5e-6 rad.
-    np.testing.assert_allclose(forward.airspeed_ft_s, inverse.airspeed_ft_s, atol=2e-3)
-    np.testing.assert_allclose(forward.gamma, inverse.gamma, atol=2e-5)
-    np.testing.assert_allclose(forward.alpha_tpp, inverse.alpha_tpp, atol=1e-9)
-    if order == 4:
-        # Started from trim (not the inverse's slightly accelerating first state): within 0.02 deg.
-        np.testing.assert_allclose(DEG(forward.pitch), DEG(inverse.pitch), atol=0.02)
+    forward = P.time_integration(ac, inverse, order, initial_trim=start, control_kind=kind)
+    assert forward.attrs["control_kind"] == kind
+    # Linear interpolation of the controls between the 0.147 s samples is the error left, with
+    # the start from trim rather than the inverse's slightly accelerating first state (the
+    # sigmoid's 0.25 % tails): |dV| 1e-3 ft/s, |dgamma| 5e-6 rad under alpha_TPP and T. Under
+    # the pilot's collective and cyclic the open-loop helicopter amplifies them: 3e-3 ft/s,
+    # 3e-5 rad, and alpha_TPP, now an output, within 0.007 deg.
+    pitch_driven = kind == "pitch"
+    np.testing.assert_allclose(forward.airspeed_ft_s, inverse.airspeed_ft_s, atol=5e-3 if pitch_driven else 2e-3)
+    np.testing.assert_allclose(forward.gamma, inverse.gamma, atol=5e-5 if pitch_driven else 2e-5)
+    np.testing.assert_allclose(DEG(forward.alpha_tpp), DEG(inverse.alpha_tpp), atol=0.01 if pitch_driven else 1e-7)
+    if order >= 3:
+        # The attitude, integrated from the moment, within 0.01 deg (0.006 at the start from trim).
+        np.testing.assert_allclose(DEG(forward.pitch), DEG(inverse.pitch), atol=0.01)
+    if order == 3:
+        # The third order starts at its own moment balance, so q follows too. The fourth order's
+        # 0.006 deg start from trim excites its lightly damped pitch oscillation: q there agrees
+        # only within 4.7e-4 rad/s (alpha_TPP, T given) and 2.5e-4 rad/s (collective, cyclic).
+        np.testing.assert_allclose(forward.pitch_rate, inverse.pitch_rate, atol=1e-4)
+    if pitch_driven:
+        # The controls flown are those given (the inner solve's tolerance).
+        for name in ("collective", "cyclic"):
+            np.testing.assert_allclose(forward[name], inverse[name], atol=1e-9, err_msg=name)
+
+
+def test_pilot_controls_of_trim_hold_trim_and_more_collective_climbs(ac):
+    # Under the pilot's controls the fourth order's trim is an equilibrium: the vector field
+    # vanishes at the trim state with the trim's collective and cyclic held.
+    params = P.load_trim_parameters("Bell206B")
+    steady = P.trim(ac, qs.units.kt_to_ft_s(70.0), np.deg2rad(-4.0))
+    model, times = P.FourthOrderModel(), jnp.array([0.0, 10.0])
+    y = jnp.stack([steady.airspeed_ft_s, steady.gamma, 0.0, steady.pitch_attitude])
+    field = eqx.filter_jit(model.vector_field)
+
+    def rates(collective_change):
+        controls = P.PitchControls(times, steady.collective + collective_change + 0 * times, steady.cyclic_1s + 0 * times)
+        return field(1.0, y, P.ForwardProblem(ac, params, controls, steady.gamma))
+
+    np.testing.assert_allclose(rates(0.0), 0.0, atol=1e-9)
+    # Half a degree more collective: more thrust, so the path curves upward at once, and the
+    # tip-path plane, tilted further by the cyclic held, decelerates the aircraft.
+    more = rates(np.deg2rad(0.5))
+    assert float(more[1]) > 1e-3 and float(more[0]) < 0.0
+
+
+# --- the third order (eq 3.34) ----------------------------------------------------------------------
+
+
+def test_third_order_is_nearly_the_fourth_on_the_slow_deceleration(slow, omega):
+    third, fourth = slow[3], slow[4]
+    # Its drag is the flat plate's at zero fuselage angle of attack plus the H-force (eq 3.14),
+    # its angles small: alpha_TPP within 0.08 deg of the fourth order's, the attitude 0.04 deg.
+    assert DEG(float(np.abs(third.alpha_tpp - fourth.alpha_tpp).max())) < 0.15
+    assert DEG(float(np.abs(third.pitch - fourth.pitch).max())) < 0.15
+    np.testing.assert_allclose(third.thrust_over_weight, 1.0, atol=1e-12)  # eq 3.27, gamma' = 0
+    q = np.abs(third.pitch_rate.values) / omega
+    assert q.max() < 4e-4
+    np.testing.assert_allclose(third.pitch_rate, fourth.pitch_rate, atol=0.2 * float(np.abs(fourth.pitch_rate).max()))
+
+
+def test_third_order_forces_are_uncoupled_from_the_pitch(ac, slow):
+    # Eq 3.34: "the force balance equations are uncoupled from the pitching moment equation":
+    # another stabilizer incidence moves the attitude, not alpha_TPP, the collective or the inflow.
+    man = qs.trajectory.maneuver("slow-deceleration")
+    params = P.load_trim_parameters("Bell206B")
+    tilted = eqx.tree_at(lambda p: p.stabilizer_incidence, params, params.stabilizer_incidence + np.deg2rad(2.0))
+    other = P.inverse_simulation(ac, man, 3, n=N, params=tilted)
+    base = slow[3]
+    np.testing.assert_allclose(other.alpha_tpp, base.alpha_tpp, atol=1e-12)
+    np.testing.assert_allclose(other.inflow_ratio, base.inflow_ratio, atol=1e-12)
+    assert DEG(float(np.abs(other.pitch - base.pitch).min())) > 0.1
+    # The fourth order's forces do feel it, a little, through the fuselage angle of attack.
+    assert float(np.abs(P.inverse_simulation(ac, man, 4, n=N, params=tilted).alpha_tpp - slow[4].alpha_tpp).max()) > 1e-6
+
+
+def test_third_order_steady_alpha_is_eq_3_18_with_the_h_force_and_near_trim(slow):
+    # At the steady ends of the maneuver (90 and 40 kt at -5 deg), alpha_TPP = -D_EFF/W - gamma
+    # (eq 3.18, 3.14) lies within 0.1 deg of the Appendix-A trim's, which has the fuselage drag
+    # at its angle of attack, the stabilizer and exact trigonometry (seed, section 3.3: "the
+    # effects of these inclusions ... are usually negligible").
+    third = slow[3]
+    for end in (0, -1):
+        assert DEG(abs(float(third.alpha_tpp[end] - third.trim_alpha_tpp[end]))) < 0.1
+        assert DEG(abs(float(third.pitch[end] - third.trim_pitch[end]))) < 0.1
 
 
 # --- the first order: closed forms ---------------------------------------------------------------------
@@ -236,8 +345,8 @@ def test_inverse_simulation_gradient_with_respect_to_peak_deceleration_matches_f
 
 def test_bad_requests_are_refused_with_a_message(ac, slow):
     man = qs.trajectory.maneuver("slow-deceleration")
-    with pytest.raises(ValueError, match=r"order = 3 is not one of \[1, 2, 4\]"):
-        P.inverse_simulation(ac, man, 3)
+    with pytest.raises(ValueError, match=r"order = 5 is not one of \[1, 2, 3, 4\]"):
+        P.inverse_simulation(ac, man, 5)
     with pytest.raises(ValueError, match="beyond the quasi-static bounds.*allow_beyond_quasi_static"):
         P.inverse_simulation(ac, qs.trajectory.maneuver("extreme-quick-stop"), 2)
     with pytest.raises(ValueError, match="airspeed_ft_s = .* outside the valid range"):
@@ -247,6 +356,16 @@ def test_bad_requests_are_refused_with_a_message(ac, slow):
     start = P.trim(ac, float(slow[2].airspeed_ft_s[0]), float(slow[2].gamma[0]))
     with pytest.raises(ValueError, match="lacks \\['thrust_over_weight'\\]"):
         P.time_integration(ac, slow[2].drop_vars("thrust_over_weight"), 2, initial_trim=start)
+    with pytest.raises(ValueError, match="lacks \\['cyclic'\\]"):
+        P.time_integration(ac, slow[4].drop_vars("cyclic"), 4, initial_trim=start, control_kind="pitch")
+    with pytest.raises(ValueError, match=r"SecondOrderModel \(order 2\) is not driven by 'pitch' controls"):
+        P.time_integration(ac, slow[4], 2, initial_trim=start, control_kind="pitch")
+    with pytest.raises(ValueError, match=r"ThirdOrderModel \(order 3\) is not driven by 'effective'"):
+        P.time_integration(ac, P.EffectiveControls(*(jnp.asarray(slow[2][v].values) for v in
+                                                     ("time", "alpha_tpp", "thrust_over_weight"))), 3,
+                           initial_trim=start)
+    with pytest.raises(ValueError, match="control_kind = 'wind' is not one of"):
+        P.time_integration(ac, slow[4], 4, initial_trim=start, control_kind="wind")
     with pytest.raises(ValueError, match="t \\(within the controls' times\\) = .* outside the valid range"):
         P.time_integration(ac, slow[2], 2, initial_trim=start, t=[0.0, 100.0])
     with pytest.raises(ValueError, match="no trim parameters for 'AH-1'"):

@@ -193,6 +193,26 @@ def test_level_flight_trends_of_fig_a1(sweep):
     assert s.collective[-1] - s.collective[bucket] > DEG(1.0)
 
 
+def test_lighter_aircraft_of_fig_a2_tilts_further_forward_at_lower_thrust_coefficient(ac, sweep):
+    # Fig. A.2 is for W = 2400 lb: C_T scales with the weight (0.00246-0.00252, "increases
+    # slightly" with speed), and the same drag on less weight tilts the disk further forward
+    # (-1.08 to -5.82 deg against -0.80 to -4.33 deg at 3200 lb), still sin alpha_TPP = -D/T (T = W now costs
+    # up to 0.15 deg: the stabilizer carries more of the lighter aircraft). "When the H-force is resolved
+    # along the tip-path plane, its effect remains small, even up to an advance ratio of 0.2":
+    # 15 % of the flat-plate drag at mu = 0.2 here.
+    light = _level(qs.performance.trim(
+        eqx.tree_at(lambda a: a.weight_lb, ac, jnp.asarray(2400.0)), KT(SPEEDS_KT)[:, None], DEG(GAMMAS_DEG)[None, :]
+    ))
+    heavy = _level(sweep)
+    np.testing.assert_allclose(light.thrust_coefficient, 0.75 * heavy.thrust_coefficient, rtol=0.01)
+    assert np.all(np.diff(light.thrust_coefficient) > 0)
+    assert np.all(light.alpha_tpp < heavy.alpha_tpp) and np.all(np.diff(light.alpha_tpp) < 0)
+    drag_over_thrust = light.drag_lb / (light.thrust_over_weight * 2400.0)
+    np.testing.assert_allclose(light.alpha_tpp, np.arcsin(-drag_over_thrust), atol=1e-10)  # exact: sin, not small
+    flat_plate_drag = 0.5 * RHO * light.airspeed_ft_s**2 * 6.5
+    assert np.all((light.h_force_lb / flat_plate_drag)[light.mu <= 0.2] < 0.3)
+
+
 def test_a_batch_matches_one_condition_at_a_time(ac, sweep):
     for i, j in ((0, 0), (3, 1), (6, 2)):
         one = qs.performance.trim(ac, KT(SPEEDS_KT[i]), DEG(GAMMAS_DEG[j]))
