@@ -131,6 +131,7 @@ def sphere_maps(
     band_hz: float | None = None,
     projection: str = "hammer",
     level_step_db: float = 3.0,
+    range_db: float | None = 30.0,
     ncols: int | None = None,
 ) -> Figure:
     """SPL on radiation spheres, side by side on one colour scale (Fig. 2.8, 5.5).
@@ -144,6 +145,9 @@ def sphere_maps(
       level (the bands summed in energy), as the seed's maps do.
     - `projection`: ``"hammer"`` or ``"sinusoidal"`` (module docstring), both equal-area.
     - `level_step_db`: spacing of the filled contours, dB; the top level is the maximum.
+    - `range_db`: the colour scale spans this many dB below the maximum (lower levels share its
+      lowest colour), so the dipole's null in the rotor plane does not take the scale; None
+      spans every level drawn.
     - `ncols`: panels per row (default all in one row, up to 4).
 
     **Returns:** the figure; each panel marks its own maximum with a white star.
@@ -163,6 +167,10 @@ def sphere_maps(
         raise ValueError(f"level_step_db = {level_step_db!r} must be > 0 dB")
     top = max(float(np.max(p[2])) for p in panels)
     bottom = min(float(np.min(p[2])) for p in panels)
+    if range_db is not None:
+        if not range_db > 0:
+            raise ValueError(f"range_db = {range_db!r} must be > 0 dB or None")
+        bottom = max(bottom, top - range_db)
     levels = top - level_step_db * np.arange(np.ceil((top - bottom) / level_step_db) + 1)[::-1]
     if levels.size < 2:
         levels = np.array([top - level_step_db, top])
@@ -202,6 +210,7 @@ def sphere_map(
     band_hz: float | None = None,
     projection: str = "hammer",
     level_step_db: float = 3.0,
+    range_db: float | None = 30.0,
     title: str | None = None,
 ) -> Figure:
     """One radiation sphere's SPL on an equal-area map (Fig. 2.7, 5.4): `sphere_maps` of one.
@@ -212,13 +221,13 @@ def sphere_map(
     if isinstance(source, SphereDatabase):
         return sphere_maps(
             source, [(mu, alpha_tpp)], titles=None if title is None else [title], band_hz=band_hz,
-            projection=projection, level_step_db=level_step_db,
+            projection=projection, level_step_db=level_step_db, range_db=range_db,
         )
     if mu is not None or alpha_tpp is not None:
         raise ValueError("mu and alpha_tpp choose a database's sphere; a RadiationSphere has its own")
     return sphere_maps(
         [source], titles=None if title is None else [title], band_hz=band_hz, projection=projection,
-        level_step_db=level_step_db,
+        level_step_db=level_step_db, range_db=range_db,
     )
 
 

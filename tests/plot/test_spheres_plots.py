@@ -86,7 +86,10 @@ def test_sphere_map_draws_the_overall_level_with_its_maximum_marked():
     ax = fig.axes[0]
     (filled,) = filled_contours(ax)
     assert filled.levels.max() == pytest.approx(110.0)  # the bands summed in energy: the overall level
-    assert filled.levels.min() <= float(np.min(10 * np.log10(np.sum(10 ** (spl / 10), axis=-1))))
+    assert filled.levels.min() == pytest.approx(110.0 - 30.0)  # the default 30 dB range
+    full = qs.plot.sphere_map(sphere, range_db=None)
+    lowest = float(np.min(10 * np.log10(np.sum(10 ** (spl / 10), axis=-1))))
+    assert filled_contours(full.axes[0])[0].levels.min() <= lowest
     star = [line for line in ax.get_lines() if line.get_marker() == "*"][0]
     expected = qs.plot.equal_area_projection(np.deg2rad(135.0), np.deg2rad(-45.0))
     np.testing.assert_allclose([star.get_xdata()[0], star.get_ydata()[0]], expected)
