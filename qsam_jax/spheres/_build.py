@@ -174,6 +174,9 @@ def _assemble(folder: pathlib.Path, manifest: dict, aircraft: Rotorcraft, model:
     for index, sphere in spheres.items():
         _check_sphere(sphere, first, _where(manifest, index))
     spl_db = np.stack([spheres[index]["spl_db"] for index in np.ndindex(grid)])
+    # C_T and M_H given to the sphere function (radiation_sphere's keywords) are what the
+    # spheres hold; without them, the aircraft's (T = W, eq 5.1).
+    sphere_kwargs = model["sphere_kwargs"]
     return SphereDatabase.from_arrays(
         mu=np.asarray(manifest["mu"]),
         alpha_tpp=np.asarray(manifest["alpha_tpp"]),
@@ -184,6 +187,8 @@ def _assemble(folder: pathlib.Path, manifest: dict, aircraft: Rotorcraft, model:
         radius_ft=first["radius_ft"],
         aircraft=aircraft,
         model=model,
+        thrust_coefficient=sphere_kwargs.get("thrust_coefficient"),
+        hover_tip_mach=sphere_kwargs.get("hover_tip_mach"),
     )
 
 

@@ -26,7 +26,7 @@ BANDS_HZ = 1000.0 * 10.0 ** (np.arange(-13, -9) / 10.0)  # 50 to 100 Hz, exact o
 STOP = "QSAM_TEST_STOP"  # "<action> <mu>": analytic_sphere stops the build at the first sphere of that mu
 
 
-def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0):
+def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0, thrust_coefficient=None):
     """A cheap, smooth sphere, made a JAX array of the default float: the builder's precision must
     reach the workers for their spheres to equal this process's. Obeys $QSAM_TEST_STOP."""
     action, _, at = os.environ.get(STOP, "").partition(" ")
@@ -46,6 +46,7 @@ def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0):
         + 5.0 * np.cos(psi)[:, None, None] * np.sin(theta)[None, :, None]
         - np.log10(BANDS_HZ) / 3.0
         + float(ac.weight_lb) / 1e4
+        + (0.0 if thrust_coefficient is None else 1e3 * thrust_coefficient)
     )
     return types.SimpleNamespace(
         spl_db=jnp.asarray(spl, dtype=float), psi=psi, theta=theta, band_hz=BANDS_HZ, radius_ft=radius_ft
@@ -93,6 +94,15 @@ def test_a_build_holds_each_grid_points_sphere_and_what_made_it(reference, tmp_p
     assert "tests.spheres.test_build:analytic_sphere" in model and '"n_psi":8' in model and '"float64":true' in model
     np.testing.assert_allclose(float(reference.radius_ft), 550.0)
     np.testing.assert_allclose(reference.select(0.15, 0.0), reference.spl_db[1, 1], rtol=1e-13)
+
+
+def test_a_build_records_the_thrust_coefficient_its_spheres_were_made_at(reference, tmp_path):
+    """C_T given to the sphere function, not the aircraft's W / (rho A (Omega R)^2), labels the spheres."""
+    ac = qs.aircraft.load("AH-1")
+    np.testing.assert_allclose(float(reference.thrust_coefficient), float(ac.thrust_coefficient()), rtol=1e-12)
+    heavier = _build(tmp_path / "heavy.nc", thrust_coefficient=0.0062)
+    np.testing.assert_allclose(float(heavier.thrust_coefficient), 0.0062, rtol=1e-12)
+    np.testing.assert_allclose(float(heavier.hover_tip_mach), float(reference.hover_tip_mach), rtol=1e-12)
 
 
 def test_building_again_loads_the_finished_database(reference, tmp_path, monkeypatch):
