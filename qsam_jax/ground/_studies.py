@@ -14,6 +14,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
+from tqdm.auto import tqdm
 from jaxtyping import Array, ArrayLike, Float
 
 from .. import performance, units
@@ -21,7 +22,7 @@ from .._validation import check_choice, check_range
 from ..aircraft._rotorcraft import Rotorcraft
 from ..trajectory import STRATEGIES, Segment, build, wind_state
 from ..trajectory._build import END_X_FT
-from ._mapping import map_noise
+from ._mapping import GroundNoise, map_noise
 from ._observers import AbstractObservers, ObserverPlane
 
 # Observers of a sweep when none are given: the seed's plane (Fig. 5.8) at 4 x its spacing
@@ -56,6 +57,16 @@ class SelAvMap(eqx.Module):
     strategy: str = eqx.field(static=True)
     weighting: str = eqx.field(static=True)
 
+    def case(self, *index: int) -> GroundNoise:
+        """The `GroundNoise` (SEL and SEL_av, no time histories) of the case at `index`, e.g. to
+        draw its map with `qsam_jax.plot.sel_contour_map`."""
+        if len(index) != self.sel_av_db.ndim:
+            raise ValueError(f"index {index} must have one entry per case axis, {self.sel_av_db.ndim}")
+        return GroundNoise(
+            sel_db=self.sel_db[index], sel_av_db=self.sel_av_db[index], level_db=None, time_s=None,
+            arrival_time_s=None, element_level_db=None, observers=self.observers, weighting=self.weighting,
+        )
+
 
 def _check_in_grid(db, mu, alpha_tpp, what: str) -> None:
     """Refuse, naming the first offending case, states outside the database's grid."""
@@ -86,6 +97,7 @@ def sel_av_map(
     landing_x_ft: float = -1000.0,
     end_x_ft: float = END_X_FT,
     batch_size: int = 1,
+    progress: bool = False,
     **map_kwargs,
 ) -> SelAvMap:
     """SEL and SEL_av of constant-speed approaches over a grid of cases (Fig. 5.16, 5.28, 5.32, 5.34).
@@ -103,6 +115,7 @@ def sel_av_map(
       as in `trajectory.approach`.
     - `batch_size`: cases computed together (vectorised) in each step of the map over cases;
       memory grows with it.
+    - `progress`: show a progress bar (tqdm) of the cases mapped.
     - other keywords go to `map_noise` (weighting, absorption, exposure, chunk sizes...).
 
     `mu`, `gamma_deg` (or `rate_of_sink_ft_min`) and `wind_kt` broadcast against each other; pass
@@ -190,11 +203,19 @@ def sel_av_map(
                 element_counts=tuple(counts),
             )
             noise = map_noise(levels, traj, obs, n_time=None, **map_kwargs)
+            if bar is not None:
+                jax.debug.callback(lambda _: bar.update(1), noise.sel_av_db)
             return noise.sel_db, noise.sel_av_db
 
         return jax.lax.map(one, cases, batch_size=batch_size)
 
-    sel, sel_av = sweep(cases, db.spl_db, ac, obs)
+    bar = tqdm(total=mu.size, desc="sel_av_map", unit="approach") if progress else None
+    try:
+        sel, sel_av = sweep(cases, db.spl_db, ac, obs)
+        jax.block_until_ready(sel_av)
+    finally:
+        if bar is not None:
+            bar.close()
     weighting = map_kwargs.get("weighting", "A")
     return SelAvMap(
         mu=jnp.asarray(mu),

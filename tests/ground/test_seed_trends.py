@@ -1,0 +1,306 @@
+"""The seed's ground-noise trends (sections 5.2, 5.3) with the project's own small AH-1 database.
+
+The spheres come from `qs.spheres.small_database()` (our BVI source model on a coarse grid,
+mu 0.06-0.26 x alpha_TPP -4.5..13.5 deg); the seed's come from its own model, and the seed
+itself warns that its levels are trends, not absolute (section 5.2). So these tests assert the
+seed's *trends* and each docstring states our numbers beside the seed's. The observer plane is
+the seed's (Fig. 5.8) at 8 x its spacing (440 ft): the trends below hold at 220 ft too (same
+orderings; values within about 1 dB, noted where closer than that matters).
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import qsam_jax as qs
+from qsam_jax import ground, units
+
+PLANE = ground.ObserverPlane(spacing_ft=440.0)
+X_FT, Y_FT = (a.ravel() for a in np.meshgrid(PLANE.x_ft, PLANE.y_ft, indexing="ij"))
+WEIGHTS = np.asarray(PLANE.area_weights)
+FIG_5_9_GAMMA_DEG = (-2.0, -4.0, -6.0, -8.0)
+# Fig. 5.11-5.15's advance ratios (steps of 0.01 near the seed's maximum at 0.14), and the
+# constant speeds 53-93 kt that the decelerating approaches are compared with (section 5.2.2).
+MU_SWEEP = (0.10, 0.12, 0.13, 0.14, 0.15, 0.16, 0.18, 0.20, 0.24)
+CONSTANT_KT = (53.0, 63.0, 73.0, 83.0, 93.0)
+RS_MU = (0.12, 0.16, 0.20, 0.24)
+RS_FT_MIN = (300.0, 500.0, 700.0, 900.0, 1100.0)
+WIND_KT = (-20.0, 0.0, 20.0)
+
+
+def energy_mean_db(sel_db, mask) -> float:
+    """Area-weighted energy mean of SEL over the observers in `mask` (eq 5.6 restricted to them)."""
+    sel, w = np.asarray(sel_db)[mask], WEIGHTS[mask]
+    return float(10 * np.log10(np.sum(w * 10 ** (sel / 10)) / np.sum(w)))
+
+
+def mu_of(ac, kt) -> float:
+    return units.kt_to_ft_s(kt) / float(ac.tip_speed_ft_s)
+
+
+@pytest.fixture(scope="session")
+def db():
+    """The small database (built in float32), cast to the tests' float64 like their trajectories."""
+    small = qs.spheres.small_database(progress=False)
+    return jax.tree.map(lambda a: a.astype(float) if jnp.issubdtype(a.dtype, jnp.floating) else a, small)
+
+
+@pytest.fixture(scope="session")
+def ah1():
+    return qs.aircraft.load("AH-1")
+
+
+@pytest.fixture(scope="session")
+def calm(db, ah1):
+    """Every constant-speed calm-air approach of the tests, in one `sel_av_map` (one compilation).
+
+    {"fig_5_9": (4,) at mu = 0.165 (73 kt) and -2, -4, -6, -8 deg; "minus_6": (9,) at MU_SWEEP;
+    "constant": (5,) at CONSTANT_KT, -6 deg; "rs": (4, 5) over RS_MU x RS_FT_MIN}, each a
+    `SelAvMap`-like view: the approaches of section 5.1.4 (level at 1000 ft from x = 13,000 ft,
+    then the descent aimed at x = -1000 ft, to x = -500 ft). At -2 and -4 deg the descent would
+    begin beyond x = 13,000 ft (at 27,636 and 13,301 ft); `sel_av_map` begins it there, at
+    z = 489 and 977 ft: what that drops is over 5000 ft beyond the plane's far edge.
+    """
+    speed = float(ah1.tip_speed_ft_s)
+    rs_mu = np.repeat(RS_MU, len(RS_FT_MIN))
+    rs_gamma = -np.degrees(np.arcsin(np.tile(RS_FT_MIN, len(RS_MU)) / 60.0 / (rs_mu * speed)))
+    parts = {
+        "fig_5_9": (np.full(4, mu_of(ah1, 73.0)), np.array(FIG_5_9_GAMMA_DEG), (4,)),
+        "minus_6": (np.array(MU_SWEEP), np.full(len(MU_SWEEP), -6.0), (len(MU_SWEEP),)),
+        "constant": (np.array([mu_of(ah1, kt) for kt in CONSTANT_KT]), np.full(len(CONSTANT_KT), -6.0),
+                     (len(CONSTANT_KT),)),
+        "rs": (rs_mu, rs_gamma, (len(RS_MU), len(RS_FT_MIN))),
+    }
+    study = ground.sel_av_map(db, ah1, np.concatenate([p[0] for p in parts.values()]),
+                              gamma_deg=np.concatenate([p[1] for p in parts.values()]), obs=PLANE)
+    views, first = {}, 0
+    for name, (mu, _, shape) in parts.items():
+        cut = slice(first, first + mu.size)
+        views[name] = jax.tree.map(
+            lambda a: a[cut].reshape(*shape, *a.shape[1:]) if isinstance(a, jax.Array) and a.ndim else a, study
+        )
+        first += mu.size
+    return views
+
+
+@pytest.fixture(scope="session")
+def wind_sweeps(db, ah1):
+    """{strategy: SelAvMap over (gamma -3, -6 deg) x (20 kt tailwind, calm, 20 kt headwind)} at 73 kt."""
+    return {
+        strategy: ground.sel_av_map(db, ah1, mu_of(ah1, 73.0), gamma_deg=np.array([-3.0, -6.0])[:, None],
+                                    wind_kt=np.array(WIND_KT)[None, :], strategy=strategy, obs=PLANE)
+        for strategy in ("airspeed", "groundspeed")
+    }
+
+
+def test_fig_5_9_the_minus_4_deg_approach_is_the_loudest(calm):
+    """Fig. 5.9, mu = 0.165: "the highest ground noise is predicted for this descent approach" (-4 deg).
+
+    Ours (440 ft plane; 220 ft in brackets): SEL_av 101.4, 106.8, 106.0, 92.9 dBA [99.8, 106.5,
+    106.0, 93.1] and peak SEL 116.4, 119.9, 117.8, 101.5 dBA [116.4, 119.9, 117.8, 104.7] at -2,
+    -4, -6, -8 deg (the coarse plane over-weighs the loud centre line of the low -2 deg pass):
+    -4 deg is the loudest by both, -6 deg close behind (our P_av ridge at mu 0.165 lies at alpha_TPP 4.5-7.5 deg,
+    the seed's at the -4 deg state, +2.6 deg). The seed gives no numbers for these maps.
+    """
+    fig_5_9 = calm["fig_5_9"]
+    sel_av = dict(zip(FIG_5_9_GAMMA_DEG, np.asarray(fig_5_9.sel_av_db).tolist()))
+    peak = dict(zip(FIG_5_9_GAMMA_DEG, np.asarray(fig_5_9.peak_sel_db).tolist()))
+    assert max(sel_av, key=sel_av.get) == -4.0, sel_av
+    assert max(peak, key=peak.get) == -4.0, peak
+    assert sel_av[-4.0] > sel_av[-2.0] + 3.0 and sel_av[-4.0] > sel_av[-8.0] + 10.0, sel_av
+
+
+def test_fig_5_9_footprints_turn_asymmetric_past_minus_4_deg(calm):
+    """Fig. 5.9: "the SEL contours become asymmetric ... with steeper descents ... after conditions
+    corresponding to peak BVI noise radiation (gamma steeper than -4 deg)".
+
+    Asymmetry: the rms over the plane of SEL(x, y) - SEL(x, -y), and the energy-mean SEL of the
+    advancing side (y > 0) less the retreating side's. Ours (440 ft plane): rms 0.6, 1.0, 11.2,
+    11.1 dB and advancing - retreating -0.5, +1.3, +11.1, +11.4 dB at -2, -4, -6, -8 deg (220 ft:
+    rms 0.7, 1.0, 11.4, 11.3; -0.8, +1.3, +10.0, +10.6 dB): the
+    footprint tilts to the advancing side as the seed's does ("directed more toward the
+    advancing side of the rotor (top-half of plane)", section 5.2.1).
+    """
+    mirrored = {}
+    side = {}
+    for g, sel_db in zip(FIG_5_9_GAMMA_DEG, np.asarray(calm["fig_5_9"].sel_db)):
+        sel = np.asarray(PLANE.grid(sel_db))
+        assert np.allclose(PLANE.y_ft, -PLANE.y_ft[::-1])  # the mirror image is on the grid
+        mirrored[g] = float(np.sqrt(np.mean((sel - sel[:, ::-1]) ** 2)))
+        side[g] = energy_mean_db(sel_db, Y_FT > 0) - energy_mean_db(sel_db, Y_FT < 0)
+    for steep in (-6.0, -8.0):
+        for shallow in (-2.0, -4.0):
+            assert mirrored[steep] > 3.0 * mirrored[shallow], mirrored
+        assert side[steep] > 5.0, side
+    for shallow in (-2.0, -4.0):
+        assert mirrored[shallow] < 2.5 and abs(side[shallow]) < 2.5, (mirrored, side)
+
+
+def test_fig_5_11_to_5_15_peak_and_loud_area_are_largest_near_mu_0_14(calm):
+    """Fig. 5.11-5.15, -6 deg: "BVI noise radiation on the ground peaks at an advance ratio of 0.14
+    ... The area on the ground with SEL values over a 100 dB becomes a maximum at 0.14".
+
+    The seed's 100 dB is its own scale; ours is 10 dB below the loudest SEL of the sweep. Ours
+    (440 ft plane): peak SEL 112.2, 119.6, 121.4, 123.1, 121.5, 118.7, 112.7, 115.5, 112.1 dBA
+    and area above it 0, 1.06, 2.03, 3.19, 2.23, 1.06, 0, 0.29, 0 million ft^2 at mu = 0.10,
+    0.12, 0.13, 0.14, 0.15, 0.16, 0.18, 0.20, 0.24: both largest at mu = 0.14, as the seed's.
+    (The seed's peak rises again beyond mu = 0.21; ours has its second rise earlier, from a
+    minimum at 0.18 to 115.5 dBA at 0.20.)
+    """
+    sel = np.asarray(calm["minus_6"].sel_db)
+    peak = sel.max(axis=1)
+    threshold = peak.max() - 10.0
+    area = np.array([WEIGHTS[row > threshold].sum() for row in sel])
+    mu = np.array(MU_SWEEP)
+    assert mu[np.argmax(peak)] == 0.14, dict(zip(MU_SWEEP, peak.round(2)))
+    assert mu[np.argmax(area)] == 0.14, dict(zip(MU_SWEEP, area))
+    i = MU_SWEEP.index(0.14)
+    assert peak[i] > peak[MU_SWEEP.index(0.10)] + 5.0 and peak[i] > peak[MU_SWEEP.index(0.18)] + 5.0
+    # The rise toward 0.14 and the fall after it are monotonic over the seed's steps.
+    assert np.all(np.diff(peak[: i + 1]) > 0) and np.all(np.diff(peak[i : MU_SWEEP.index(0.18) + 1]) < 0)
+
+
+def test_fig_5_16_sel_av_ridge_near_700_ft_min_follows_p_av(db, calm):
+    """Fig. 5.16 vs 5.6: "SEL_av values are large in a region that almost spans the entire advance
+    ratio range at an almost constant rate of sink of about 700 ft/min", and "the trends of the
+    SEL_av curves match the trends of average sound power (P_av) ... so well".
+
+    Ours (440 ft plane), SEL_av at R/S = 300, 500, 700, 900, 1100 ft/min:
+    mu 0.12: 97.4, 104.2, 107.0, 102.2, 86.9 dBA; mu 0.16: 101.0, 106.3, 107.4, 98.2, 85.9;
+    mu 0.20: 99.2, 108.4, 108.7, 105.6, 93.1; mu 0.24: 96.4, 100.4, 110.2, 110.6, 101.7:
+    loudest at 700, 700, 700, 900 ft/min, and P_av of each descent's sphere (Fig. 5.6b's
+    quantity) peaks at the same rates of sink (P_av 103.9, 104.5, 104.6, 106.8 dB there);
+    correlation of SEL_av with P_av over the 20 cases 0.94. The seed also finds SEL_av falling
+    faster than P_av above the ridge ("larger when rates of sink are greater than 700 ft/min",
+    spreading and absorption over the higher path): ours falls 20.1, 21.5, 15.6, 8.9 dB from the
+    peak to 1100 ft/min against P_av's 13.1, 14.4, 9.4, 5.7 dB.
+    """
+    rs_sweep = calm["rs"]
+    sel_av = np.asarray(rs_sweep.sel_av_db)
+    rs = np.array(RS_FT_MIN)
+    loudest = rs[np.argmax(sel_av, axis=1)]
+    assert np.all(np.abs(loudest - 700.0) <= 200.0), dict(zip(RS_MU, loudest))
+    # P_av of the descent's sphere at each case's quasi-static state.
+    spheres = db.select(np.asarray(rs_sweep.mu), np.deg2rad(np.asarray(rs_sweep.alpha_tpp_deg)))
+    p_av = np.asarray(qs.spheres.average_power_db(spheres, db.psi, db.theta))
+    assert np.all(np.abs(np.argmax(p_av, axis=1) - np.argmax(sel_av, axis=1)) <= 1), (sel_av.round(1), p_av.round(1))
+    assert np.corrcoef(sel_av.ravel(), p_av.ravel())[0, 1] > 0.8, (sel_av.round(1), p_av.round(1))
+    # Away from the ridge both ends are quieter (the seed's "avoided by flying at higher or lower
+    # rates of sink").
+    assert np.all(sel_av.max(axis=1) > sel_av[:, 0] + 3.0) and np.all(sel_av.max(axis=1) > sel_av[:, -1] + 3.0)
+    assert np.all(sel_av.max(axis=1) - sel_av[:, -1] > p_av.max(axis=1) - p_av[:, -1]), (sel_av.round(1), p_av.round(1))
+
+
+@pytest.mark.parametrize(
+    ("decel_g", "final_kt"),
+    [(0.05, 53.0), (0.025, 62.0)],
+)
+def test_fig_5_17_5_18_deceleration_lowers_sel_under_the_decelerating_segment(db, ah1, calm, decel_g, final_kt):
+    """Fig. 5.17, 5.18: "The SEL levels, in regions on the ground below the deceleration segment ...
+    are considerably reduced compared to constant speed trajectories with a flight path angle of
+    -6 deg at any flight speed from 50 to 90 knots."
+
+    0.05 g: the seed's approach, 93 kt decelerating from x ~ 5140 ft to 53 kt at x = 0. 0.025 g
+    (the seed does not give its speeds; from 93 kt the -6 deg path from 1000 ft is too short to
+    reach 53 kt): 93 kt decelerating from the start of the descent (x ~ 8455 ft) to 62 kt at
+    x = 0. Region: observers under the decelerating segment, |y| <= 1100 ft. Ours (440 ft plane):
+    energy-mean SEL there 101.5 dBA (0.05 g) against 109.3, 112.6, 108.9, 105.8, 106.9 dBA for
+    the constant speeds 53, 63, 73, 83, 93 kt, and 102.5 dBA (0.025 g, a longer region) against
+    108.3, 111.7, 108.3, 105.0, 106.1 dBA; SEL_av 100.7 and 100.1 dBA against 105.9, 109.3,
+    106.0, 103.0, 104.0.
+    (The seed's SEL_av of the 0.05 g approach is 82.6 dB, section 5.3.4: its scale is not ours.)
+    """
+    traj = qs.trajectory.approach(ah1, -6.0, 93.0, decel_g=decel_g, final_airspeed_kt=final_kt)
+    start_x, end_x = (float(x) for x in np.asarray(traj.interfaces.x_ft)[2:4])  # the decelerating segment
+    under = (X_FT >= end_x) & (X_FT <= start_x) & (np.abs(Y_FT) <= 1100.0)
+    decelerating = ground.map_noise(db, traj, PLANE, n_time=None)
+    ours = energy_mean_db(decelerating.sel_db, under)
+    constants = np.asarray(calm["constant"].sel_db)
+    theirs = [energy_mean_db(sel, under) for sel in constants]
+    assert ours < min(theirs) - 1.0, (ours, dict(zip(CONSTANT_KT, np.round(theirs, 2))))
+    assert float(decelerating.sel_av_db) < float(np.min(np.asarray(calm["constant"].sel_av_db)))
+
+
+def test_fig_5_19_doubling_the_flat_plate_area_lowers_sel_across_the_plane(db, ah1):
+    """Fig. 5.19, 93 kt (mu = 0.210), -3 deg, f 14 -> 28 ft^2 on the descent: "Substantial reductions
+    in SEL levels are noted over the entire ground plane."
+
+    Ours (440 ft plane): SEL lower at every observer, by 14.1-18.4 dB; SEL_av 108.2 -> 91.0 dBA.
+    The descent from 1000 ft begins at x = 18,081 ft, so the level entry starts at 18,600 ft.
+    """
+    noise = {
+        f_x: ground.map_noise(db, qs.trajectory.approach(ah1, -3.0, 93.0, x_force_area_ft2=f_x, start_x_ft=18600.0),
+                              PLANE, n_time=None)
+        for f_x in (0.0, 14.0)
+    }
+    lowered = np.asarray(noise[0.0].sel_db) - np.asarray(noise[14.0].sel_db)
+    assert np.all(lowered > 5.0), lowered.min()
+    assert float(noise[0.0].sel_av_db) - float(noise[14.0].sel_av_db) > 10.0
+
+
+def test_fig_5_26_to_5_28_strategy_1_winds(wind_sweeps):
+    """Section 5.3.3.1 (Fig. 5.26-5.28), strategy 1 (hold airspeed 73 kt and gamma_g), 20 kt winds.
+
+    Seed: at -6 deg "with headwinds, the peak SEL values on the ground increase slightly, and with
+    tailwinds the levels are reduced"; at -3 deg "headwinds cause the peak ground noise levels to
+    decrease and tailwinds cause the levels to increase". Ours (SEL_av, 440 ft plane):
+    -6 deg: 94.4 / 106.0 / 107.8 dBA (tailwind / calm / headwind), peak 102.8 / 117.8 / 120.0;
+    -3 deg: 106.0 / 104.0 / 102.2 dBA, peak 119.8 / 118.3 / 116.7. Every sign as the seed's.
+    (The seed's -6 deg SEL_av peaks at a 10 kt headwind and falls beyond; ours still rises at 20 kt.)
+    """
+    sel_av = np.asarray(wind_sweeps["airspeed"].sel_av_db)
+    peak = np.asarray(wind_sweeps["airspeed"].peak_sel_db)
+    tail, calm, head = 0, 1, 2
+    shallow, steep = 0, 1
+    for metric in (sel_av, peak):
+        assert metric[steep, head] > metric[steep, calm] > metric[steep, tail], metric
+        assert metric[shallow, head] < metric[shallow, calm] < metric[shallow, tail], metric
+    assert sel_av[steep, calm] - sel_av[steep, tail] > 5.0  # the tailwind's "significant reduction"
+
+
+def test_fig_5_32_strategy_2_headwind_raises_sel_av(wind_sweeps):
+    """Section 5.3.3.2 (Fig. 5.32, 5.34), strategy 2 (hold ground speed 73 kt and gamma_g).
+
+    Seed: "with headwinds at a -6 deg inertial glideslope, the SEL values on the ground increase".
+    Ours (SEL_av, 440 ft plane): -6 deg: 106.0 dBA calm -> 108.5 dBA in a 20 kt headwind.
+    """
+    sel_av = np.asarray(wind_sweeps["groundspeed"].sel_av_db)
+    assert sel_av[1, 2] > sel_av[1, 1] + 1.0, sel_av
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "modelling gap in our source model: the seed's P_av ridge falls as mu decreases at constant rate of sink "
+        "(Fig. 5.33), so a strategy-2 tailwind (airspeed 73 -> 53 kt at 773 ft/min) lowers SEL_av; our small "
+        "database's P_av is as high at (mu 0.12, alpha_TPP 7.5 deg) as at the calm state (104.7 vs ~105 dB), "
+        "and SEL_av rises 106.0 -> 107.3 dBA"
+    ),
+)
+def test_fig_5_32_strategy_2_tailwind_lowers_sel_av(wind_sweeps):
+    """Section 5.3.3.2: "with tailwinds the levels are reduced" (-6 deg, strategy 2).
+
+    Ours (SEL_av, 440 ft plane): 106.0 dBA calm -> 107.3 dBA in a 20 kt tailwind: not reduced.
+    """
+    sel_av = np.asarray(wind_sweeps["groundspeed"].sel_av_db)
+    assert sel_av[1, 0] < sel_av[1, 1], sel_av
+
+
+def test_fig_5_35_decelerating_approach_in_wind_under_strategy_2(db, ah1):
+    """Fig. 5.35, section 5.3.4: the 0.05 g decelerating -6 deg approach (93 -> 53 kt ground speed)
+    flown by strategy 2. Seed: SEL_av 82.6 dB calm, 88.9 dB (+6.3) in a 20 kt headwind (airspeed
+    113 kt on the constant-speed part), 80.3 dB (-2.3) in a 20 kt tailwind.
+
+    Ours (440 ft plane): 100.7 dBA calm, 106.1 dBA (+5.4) headwind, 97.7 dBA (-3.1) tailwind.
+    """
+    sel_av = {
+        w: float(ground.map_noise(
+            db, qs.trajectory.approach(ah1, -6.0, 93.0, decel_g=0.05, wind_kt=w, strategy="groundspeed"),
+            PLANE, n_time=None,
+        ).sel_av_db)
+        for w in WIND_KT
+    }
+    rise, fall = sel_av[20.0] - sel_av[0.0], sel_av[0.0] - sel_av[-20.0]
+    assert rise > 2.0 and fall > 1.0, sel_av
+    assert rise > fall  # the seed's +6.3 dB against -2.3 dB: "fares poorly with headwinds"
