@@ -16,8 +16,9 @@ import time
 RHO = 0.002378
 
 
-def numpy_residuals(x, v, gamma, ac, p):
-    """The residuals of `qsam_jax.performance._trim._evaluate`, in NumPy (same order and scaling)."""
+def numpy_residuals(x, v, gamma, ac, p, extras=False):
+    """The residuals of `qsam_jax.performance._trim._evaluate`, in NumPy (same order and scaling);
+    with `extras`, also the H-force (lb), the TPP cyclic theta_1s,TPP and mu."""
     import numpy as np
 
     alpha, t_over_w, theta75, lam, beta_1c = x
@@ -57,13 +58,14 @@ def numpy_residuals(x, v, gamma, ac, p):
     m_mr = p["hub_forward_of_cg_ft"] * fz - p["hub_height_ft"] * fx
     m_hs = -p["stabilizer_arm_ft"] * (d_hs * np.sin(alpha_f) + l_hs * np.cos(alpha_f))
     vh2 = thrust / (2 * RHO * area)
-    return [
+    residuals = [
         t_over_w * np.sin(alpha) + drag / w + np.sin(gamma),
         t_over_w * np.cos(alpha) + lift / w - np.cos(gamma),
         c_t * rotor_force / w - t_over_w,
         (v_i - vh2 / np.hypot(v * np.cos(alpha), lam_ft)) / np.sqrt(w / (2 * RHO * area)),
         (m_mr + m_hs) / p["pitch_inertia_slug_ft2"],
     ]
+    return (residuals, dict(h_force=h, cyclic_tpp=th1s, mu=mu)) if extras else residuals
 
 
 def numpy_initial_guess(v, gamma, ac, p):

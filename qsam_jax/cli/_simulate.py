@@ -240,7 +240,9 @@ def run_maneuver(args: argparse.Namespace) -> int:
         if not args.forward:
             raise ValueError("--controls is for --forward")
         if args.controls not in kinds:
-            raise ValueError(f"--controls {args.controls} is not one the order-{args.order} model takes: {', '.join(kinds)}")
+            raise ValueError(
+                f"--controls {args.controls} is not one the order-{args.order} model takes: {', '.join(kinds)}"
+            )
     man = _maneuver(args.maneuver)
     ac = aircraft.load(args.aircraft)
     grid = {"dt": args.dt, "n": args.points}

@@ -588,7 +588,8 @@ def _from_trim_model(time, accel, gamma_rate, state: TrimState, ac, params, pitc
     rate of the attitude and the rotor model's controls.
     """
     if pitch_rate is None:
-        pitch_rate, controls = _rate(state.pitch_attitude, time), {"collective": state.collective, "cyclic": state.cyclic_1s}
+        pitch_rate = _rate(state.pitch_attitude, time)
+        controls = {"collective": state.collective, "cyclic": state.cyclic_1s}
     else:
         controls = _pilot_controls(ac, params, state, pitch_rate)
     return LongitudinalSolution.from_state(
@@ -741,8 +742,9 @@ class ThirdOrderModel(AbstractLongitudinalModel):
     balance is uncoupled from the pitching moment (section 3.3): V(t) follows from
     alpha_TPP(t), gamma(t) alone and the pitch dynamics, dq/dt = M / I_y with the Appendix-A
     moment, from V, alpha_TPP, T and gamma. A constant-gamma maneuver is the special case
-    gamma' = 0. Compared with the fourth order it drops the fuselage and stabilizer forces'
-    dependence on the attitude (eq 3.35) and the exact trigonometry.
+    gamma' = 0. Compared with the fourth order it drops the airframe's lift, the fuselage and
+    stabilizer forces' dependence on the attitude (eq 3.35) and the exact trigonometry: on the
+    slow deceleration alpha_TPP is within 0.08 deg of the fourth order's, the attitude 0.04 deg.
 
     Inverse simulation solves eq 3.34 for alpha_TPP (with the thrust and inflow equations for
     theta_0.75 and lambda) at every time, then steps eq 3.38 on the output grid (uniform) for

@@ -1,6 +1,6 @@
 """Running the lower-order flight models: inverse simulation, time integration, quasi-static limits.
 
-The entry points take a model (`order=1, 2, 4` or any `AbstractLongitudinalModel`) and return
+The entry points take a model (`order=1, 2, 3, 4` or any `AbstractLongitudinalModel`) and return
 labelled results (`xarray.Dataset` over time, angles in rad, `units` attributes), each beside
 the steady flight at the same airspeed and flight path angle ("trim_*" variables, the seed's
 dashed lines in Fig. 4.25-4.31) and the tip-path-plane pitch-rate estimate of eq 3.23. The
@@ -268,7 +268,8 @@ def _as_controls(controls, model: AbstractLongitudinalModel, control_kind: str |
     else:
         raise ValueError(f"controls must be an AbstractControls or an xarray.Dataset, not {type(controls).__name__}")
     if control_kind is not None and kind != control_kind:
-        raise ValueError(f"control_kind = {control_kind!r} but the controls given are {kind!r} ({type(controls).__name__})")
+        given = f"{kind!r} ({type(controls).__name__})"
+        raise ValueError(f"control_kind = {control_kind!r} but the controls given are {given}")
     if kind not in kinds:
         raise ValueError(
             f"{type(model).__name__} (order {model.order}) is not driven by {kind!r} controls; it takes {list(kinds)}"

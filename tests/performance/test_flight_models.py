@@ -221,7 +221,8 @@ def test_pilot_controls_of_trim_hold_trim_and_more_collective_climbs(ac):
     field = eqx.filter_jit(model.vector_field)
 
     def rates(collective_change):
-        controls = P.PitchControls(times, steady.collective + collective_change + 0 * times, steady.cyclic_1s + 0 * times)
+        collective = steady.collective + collective_change + 0 * times
+        controls = P.PitchControls(times, collective, steady.cyclic_1s + 0 * times)
         return field(1.0, y, P.ForwardProblem(ac, params, controls, steady.gamma))
 
     np.testing.assert_allclose(rates(0.0), 0.0, atol=1e-9)
@@ -258,7 +259,8 @@ def test_third_order_forces_are_uncoupled_from_the_pitch(ac, slow):
     np.testing.assert_allclose(other.inflow_ratio, base.inflow_ratio, atol=1e-12)
     assert DEG(float(np.abs(other.pitch - base.pitch).min())) > 0.1
     # The fourth order's forces do feel it, a little, through the fuselage angle of attack.
-    assert float(np.abs(P.inverse_simulation(ac, man, 4, n=N, params=tilted).alpha_tpp - slow[4].alpha_tpp).max()) > 1e-6
+    fourth = P.inverse_simulation(ac, man, 4, n=N, params=tilted)
+    assert float(np.abs(fourth.alpha_tpp - slow[4].alpha_tpp).max()) > 1e-6
 
 
 def test_third_order_steady_alpha_is_eq_3_18_with_the_h_force_and_near_trim(slow):
