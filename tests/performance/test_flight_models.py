@@ -232,6 +232,32 @@ def test_pilot_controls_of_trim_hold_trim_and_more_collective_climbs(ac):
     assert float(more[1]) > 1e-3 and float(more[0]) < 0.0
 
 
+def test_vector_fields_differentiate_through_their_inner_solves_like_finite_differences(ac):
+    # The inner Newton solves carry implicit derivatives: d(dy/dt)/dy of the fourth order under
+    # the pilot's controls and of the third order under alpha_TPP, gamma match central differences.
+    params = P.load_trim_parameters("Bell206B")
+    steady = P.trim(ac, qs.units.kt_to_ft_s(70.0), np.deg2rad(-4.0))
+    times, flat = jnp.array([0.0, 10.0]), jnp.zeros(2)
+
+    def fourth(y):
+        controls = P.PitchControls(times, steady.collective + flat, steady.cyclic_1s + flat)
+        return P.FourthOrderModel().vector_field(1.0, y, P.ForwardProblem(ac, params, controls, steady.gamma))
+
+    def third(y):
+        controls = P.PathControls(times, steady.alpha_tpp + flat, steady.gamma + flat, flat)
+        return P.ThirdOrderModel().vector_field(1.0, y, P.ForwardProblem(ac, params, controls, steady.gamma))
+
+    points = {
+        fourth: jnp.stack([steady.airspeed_ft_s, steady.gamma, 0.02, steady.pitch_attitude + 0.01]),
+        third: jnp.stack([steady.airspeed_ft_s, 0.02, steady.pitch_attitude + 0.01]),
+    }
+    for field, y in points.items():
+        jacobian, compiled = jax.jit(jax.jacfwd(field))(y), jax.jit(field)
+        for j in range(y.size):
+            column = central_difference(lambda yj: compiled(y.at[j].set(yj)), y[j], step=1e-6)
+            np.testing.assert_allclose(jacobian[:, j], column, rtol=1e-5, atol=1e-8, err_msg=f"{field.__name__} y[{j}]")
+
+
 # --- the third order (eq 3.34) ----------------------------------------------------------------------
 
 
