@@ -192,11 +192,21 @@ def test_fig_5_16_sel_av_ridge_near_700_ft_min_follows_p_av(db, calm):
     assert np.all(sel_av.max(axis=1) - sel_av[:, -1] > p_av.max(axis=1) - p_av[:, -1]), (sel_av.round(1), p_av.round(1))
 
 
-@pytest.mark.parametrize(
-    ("decel_g", "final_kt"),
-    [(0.05, 53.0), (0.025, 62.0)],
-)
-def test_fig_5_17_5_18_deceleration_lowers_sel_under_the_decelerating_segment(db, ah1, calm, decel_g, final_kt):
+DECELERATIONS = {0.05: 53.0, 0.025: 62.0}  # decel_g: the speed at x = 0 (kt)
+
+
+@pytest.fixture(scope="session")
+def decelerating(db, ah1):
+    """{decel_g: (trajectory, GroundNoise)} of the -6 deg decelerating approaches from 93 kt."""
+    out = {}
+    for decel_g, final_kt in DECELERATIONS.items():
+        traj = qs.trajectory.approach(ah1, -6.0, 93.0, decel_g=decel_g, final_airspeed_kt=final_kt)
+        out[decel_g] = traj, ground.map_noise(db, traj, PLANE, n_time=None)
+    return out
+
+
+@pytest.mark.parametrize("decel_g", list(DECELERATIONS))
+def test_fig_5_17_5_18_deceleration_lowers_sel_under_the_decelerating_segment(calm, decelerating, decel_g):
     """Fig. 5.17, 5.18: "The SEL levels, in regions on the ground below the deceleration segment ...
     are considerably reduced compared to constant speed trajectories with a flight path angle of
     -6 deg at any flight speed from 50 to 90 knots."
@@ -211,15 +221,29 @@ def test_fig_5_17_5_18_deceleration_lowers_sel_under_the_decelerating_segment(db
     106.0, 103.0, 104.0.
     (The seed's SEL_av of the 0.05 g approach is 82.6 dB, section 5.3.4: its scale is not ours.)
     """
-    traj = qs.trajectory.approach(ah1, -6.0, 93.0, decel_g=decel_g, final_airspeed_kt=final_kt)
+    traj, noise = decelerating[decel_g]
     start_x, end_x = (float(x) for x in np.asarray(traj.interfaces.x_ft)[2:4])  # the decelerating segment
     under = (X_FT >= end_x) & (X_FT <= start_x) & (np.abs(Y_FT) <= 1100.0)
-    decelerating = ground.map_noise(db, traj, PLANE, n_time=None)
-    ours = energy_mean_db(decelerating.sel_db, under)
-    constants = np.asarray(calm["constant"].sel_db)
-    theirs = [energy_mean_db(sel, under) for sel in constants]
+    ours = energy_mean_db(noise.sel_db, under)
+    theirs = [energy_mean_db(sel, under) for sel in np.asarray(calm["constant"].sel_db)]
     assert ours < min(theirs) - 1.0, (ours, dict(zip(CONSTANT_KT, np.round(theirs, 2))))
-    assert float(decelerating.sel_av_db) < float(np.min(np.asarray(calm["constant"].sel_av_db)))
+    assert float(noise.sel_av_db) < float(np.min(np.asarray(calm["constant"].sel_av_db)))
+
+
+def test_fig_5_17_5_18_the_loudest_sel_is_at_the_end_louder_for_the_gentler_deceleration(decelerating):
+    """Section 5.2.2: "The highest SEL regions in Figure 5.17 occur near the terminal portion of the
+    trajectory ... close to x = 0 ft, y = 0 ft", and with 0.025 g "The terminal area is associated
+    with higher noise levels compared to the 0.05g case".
+
+    Ours (440 ft plane): the loudest SEL of both is at x = 0, y = 0: 116.9 dBA (0.05 g) and
+    120.2 dBA (0.025 g).
+    """
+    peaks = {}
+    for decel_g, (_, noise) in decelerating.items():
+        k = int(np.argmax(noise.sel_db))
+        assert abs(X_FT[k]) <= 440.0 and abs(Y_FT[k]) <= 440.0, (decel_g, X_FT[k], Y_FT[k])
+        peaks[decel_g] = float(noise.sel_db[k])
+    assert peaks[0.025] > peaks[0.05], peaks
 
 
 def test_fig_5_19_doubling_the_flat_plate_area_lowers_sel_across_the_plane(db, ah1):
