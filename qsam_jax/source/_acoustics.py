@@ -4,7 +4,8 @@
    whose hub moves through the medium at the flight velocity (`rotor_dipoles`).
 2. Farassat's formulation 1A, forward in time over `source_revolutions` (2) revolutions of
    source time, each station's history resampled by cubic splines onto the observer's uniform
-   time grid and summed (`qsam_jax.source.loading_noise`).
+   time grid and summed (`qsam_jax.source.loading_noise`; here its blocked form with times
+   relative to each observer, `_farassat.windowed_loading_noise`).
 3. Each observer hears one revolution: the window from the arrival of the hub's signal emitted
    at the revolution's start (tau = 0, reference blade at psi = 0) to that of the signal emitted
    at its end, tau = T (`observer_windows`), the seed's definition.
@@ -30,12 +31,8 @@ from jaxtyping import Array, ArrayLike, Float
 
 from .. import units
 from ._airloads import BladeAirloads, lifting_line_points
-from ._farassat import loading_noise
+from ._farassat import windowed_loading_noise
 from ._model import BVISourceModel, OperatingState
-
-# Observers whose pressure histories are computed together (vmapped) per `lax.map` step.
-_OBSERVER_BATCH = 32
-
 
 class CompactDipoles(eqx.Module):
     """Point forces on the fluid and their kinematics, in the medium frame, at `source_time`.
@@ -133,19 +130,30 @@ def acoustic_pressure(
 ) -> Float[Array, "n_obs n_samples"]:
     """Loading-noise pressure, Pa, at each observer on `n_samples` uniform times over its window.
 
-    Each observer's window has its own start and length, so `loading_noise` runs once per
-    observer (vmapped in batches), with its M_r >= 1 refusal.
+    The dipoles' source times must be uniform (as `rotor_dipoles` makes them). Each observer's
+    window has its own start and length; times are taken relative to each observer's distance
+    from the frame origin, so that float32 keeps the reception times to ~1e-5 of a sample
+    (`_farassat.windowed_loading_noise`, with its M_r >= 1 refusal).
     """
-    fraction = jnp.arange(n_samples, dtype=window_duration_s.dtype) / n_samples
-    sources = (dipoles.position, dipoles.velocity, dipoles.acceleration, dipoles.force, dipoles.force_rate)
-
-    @jax.checkpoint  # reverse mode recomputes an observer's history rather than storing its sources' terms
-    def one(args):
-        observer, start, duration = args
-        time = start + duration * fraction
-        return loading_noise(time, observer[None], dipoles.source_time, *sources, sound_speed_ft_s)[0]
-
-    return lax.map(one, (observers, window_start_s, window_duration_s), batch_size=_OBSERVER_BATCH)
+    n_tau = dipoles.source_time.size
+    reference = jnp.zeros_like(observers)  # the sphere's centre
+    relative_start = window_start_s - jnp.linalg.norm(observers, axis=-1) / sound_speed_ft_s
+    source_step = (dipoles.source_time[-1] - dipoles.source_time[0]) / (n_tau - 1)
+    return windowed_loading_noise(
+        relative_start,
+        window_duration_s / n_samples,
+        n_samples,
+        observers,
+        reference,
+        dipoles.source_time[0],
+        source_step,
+        dipoles.position,
+        dipoles.velocity,
+        dipoles.acceleration,
+        dipoles.force,
+        dipoles.force_rate,
+        sound_speed_ft_s,
+    )
 
 
 def band_mean_square(

@@ -20,6 +20,25 @@ Notes on the seed's eq 2.19: it is written for F the aerodynamic force on the bl
 leading minus sign (the force on the fluid is -F); and its dM_r/dtau must be read as
 r_hat . dM/dtau (r_hat held fixed), since the total derivative of M_r would add
 c (M_r^2 - M^2) / r and no longer be formulation 1A.
+
+**Resampling** (forward in time, section 2.2.1). Each source's history (t_k, p_k) is
+interpolated onto the observer's uniform time grid t_j = t_0 + j dt by the C^1 cubic Hermite
+spline with three-point slopes. Everything is done in units of the observer step, relative to
+the observer: the knot k sits at the fractional grid position
+
+    q_k = (tau_k + (r_k - r_ref) / c - (t_0 - r_ref / c)) / dt,    r_ref = |x - y_ref|,
+
+with r_k - r_ref = (y_ref - y_k) . (2 x - y_k - y_ref) / (r_k + r_ref) free of cancellation and
+tau_k = tau_0 + k dtau split so that k dtau / dt is exact (`_knot_grid`). A distant observer's
+t ~ r / c is large against the step (0.49 s at 25 R against 30 us), so absolute times in float32
+carry rounding noise of ~1e-3 of a step: it costs the weak bands tens of dB. Relative positions
+keep ~1e-5 of a step. Each knot is stored as an integer grid index c_k = ceil(q_k) and the
+offset delta_k = c_k - q_k in [0, 1).
+
+Each target's interval is found by counting (a histogram of the c_k and its cumulative sum), the
+interval's cubic evaluated there; both `loading_noise` (one grid for all observers, absolute
+times) and `windowed_loading_noise` (a window per observer, times relative to each observer, as
+the radiation sphere needs) run this kernel.
 """
 
 from __future__ import annotations
@@ -34,8 +53,8 @@ from jax import lax
 from jaxtyping import Array, ArrayLike, Float
 
 from .. import units
-from .._validation import check_finite, check_range, is_concrete
 from .._arrays import as_float_arrays
+from .._validation import check_finite, check_range, is_concrete
 from ._arrays import dot, split_evenly
 
 PA_PER_PSF = 1.0 / (units.LB_PER_N * units.M_PER_FT**2)
@@ -46,16 +65,17 @@ PA_PER_PSF = 1.0 / (units.LB_PER_N * units.M_PER_FT**2)
 _OBSERVER_BATCH = 32
 
 
-def _dipole_pressure(observer, source_time, position, mach, mach_rate, force, force_rate, sound_speed):
-    """Eq 2.19 and 2.20 for one source seen by one observer, at every source sample.
+def _dipole_pressure(observer, reference, position, mach, mach_rate, force, force_rate, sound_speed):
+    """Eq 2.19 and 2.20 for sources seen by one observer, at every source sample.
 
-    Vectors are (x, y, z) component tuples of (n_tau,) arrays (`observer`: of scalars); `mach`
-    is v / c and `mach_rate` dM/dtau = a / c. Returns the pressure (lb/ft^2), the reception
-    time t (s) and 1 - M_r, each (n_tau,).
+    Vectors are (x, y, z) component tuples of (..., n_tau) arrays (`observer`, `reference`:
+    broadcastable); `mach` is v / c and `mach_rate` dM/dtau = a / c. Returns the pressure
+    (lb/ft^2), r - r_ref (ft, r_ref = |observer - reference|) and 1 - M_r.
     """
     # One rsqrt and one division per sample: they, not the multiplications, bound this kernel.
     separation = tuple(x - y for x, y in zip(observer, position))
-    inverse_distance = lax.rsqrt(dot(separation, separation))
+    distance_squared = dot(separation, separation)
+    inverse_distance = lax.rsqrt(distance_squared)
     radiation = tuple(s * inverse_distance for s in separation)
     doppler = 1.0 - dot(mach, radiation)
     amplification = 1.0 / doppler
@@ -63,90 +83,148 @@ def _dipole_pressure(observer, source_time, position, mach, mach_rate, force, fo
     far = (dot(force_rate, radiation) + force_r * dot(mach_rate, radiation) * amplification) / sound_speed
     near = (force_r * (1.0 - dot(mach, mach)) * amplification - dot(force, mach)) * inverse_distance
     pressure = (far + near) * inverse_distance * amplification**2 / (4.0 * jnp.pi)
-    reception_time = source_time + dot(separation, radiation) / sound_speed
-    return pressure, reception_time, doppler
-
-
-def _three_point_slopes(x, y):
-    """dy/dx at each knot from the parabola through it and its neighbours (one-sided at the ends).
-
-    Second-order accurate on non-uniform knots, which makes the Hermite cubic built on these
-    slopes third-order accurate.
-    """
-    h = jnp.diff(x)
-    d = jnp.diff(y) / h
-    interior = (h[1:] * d[:-1] + h[:-1] * d[1:]) / (h[:-1] + h[1:])
-    first = ((2.0 * h[0] + h[1]) * d[0] - h[0] * d[1]) / (h[0] + h[1])
-    last = ((2.0 * h[-1] + h[-2]) * d[-1] - h[-1] * d[-2]) / (h[-1] + h[-2])
-    return jnp.concatenate([first[None], interior, last[None]])
-
-
-def _interval_index(knot_time, observer_time):
-    """For each observer time, the index i of the knot interval [t_i, t_i+1] holding it (clipped).
-
-    `observer_time` is uniform, so how many observer times precede each knot is arithmetic; the
-    cumulative sum of a histogram of those counts is, at each observer time, the number of knots
-    at or before it. That is O(n_tau + n_t), and measured here 2-4x faster than the binary search
-    of `jnp.searchsorted`.
-    """
-    step = observer_time[1] - observer_time[0]
-    preceding = jnp.clip(jnp.ceil((knot_time - observer_time[0]) / step), 0, observer_time.size)
-    counts = jnp.zeros(observer_time.size + 1, jnp.int32).at[preceding.astype(jnp.int32)].add(1)
-    return jnp.clip(jnp.cumsum(counts[:-1]) - 1, 0, knot_time.size - 2)
-
-
-def _resample(knot_time, knot_value, observer_time):
-    """Cubic Hermite interpolation of a monotonic-time history onto `observer_time`, zero outside it.
-
-    A local cubic spline: piecewise cubic, C^1, through every knot with the three-point slopes.
-    """
-    slope = _three_point_slopes(knot_time, knot_value)
-    i = _interval_index(knot_time, observer_time)
-    h = knot_time[i + 1] - knot_time[i]
-    s = (observer_time - knot_time[i]) / h
-    value = (1.0 - s) ** 2 * ((1.0 + 2.0 * s) * knot_value[i] + s * h * slope[i]) + s**2 * (
-        (3.0 - 2.0 * s) * knot_value[i + 1] - (1.0 - s) * h * slope[i + 1]
+    # r - r_ref without cancellation: |x - y|^2 - |x - y_ref|^2 = (y_ref - y) . (2x - y - y_ref).
+    to_reference = tuple(x - y for x, y in zip(observer, reference))
+    reference_distance = jnp.sqrt(dot(to_reference, to_reference))
+    offset = tuple(r - y for r, y in zip(reference, position))
+    delay = dot(offset, tuple(s + t for s, t in zip(separation, to_reference))) / (
+        distance_squared * inverse_distance + reference_distance
     )
-    received = (observer_time >= knot_time[0]) & (observer_time <= knot_time[-1])
+    return pressure, delay, doppler
+
+
+def _exact_product_split(ratio: Array, n_tau: int) -> tuple[Array, Array]:
+    """ratio = hi + lo with k * hi exact in floating point for every integer 0 <= k < n_tau.
+
+    hi keeps the leading (mantissa bits - bits of n_tau) bits of `ratio`; lo is the rest.
+    """
+    bits = jnp.finfo(ratio.dtype).nmant + 1 - max(1, (n_tau - 1).bit_length()) - 1
+    scale = jnp.exp2(bits - jnp.ceil(jnp.log2(ratio)))
+    hi = jnp.round(ratio * scale) / scale
+    return hi, ratio - hi
+
+
+def _knot_grid(delay, start_index, step_ratio, residual_steps, sound_speed_steps, n_tau):
+    """Grid index c_k = ceil(q_k) (int32) and offset delta_k = c_k - q_k in [0, 1), per knot.
+
+    q_k = start_index + k step_ratio + residual_steps_k + delay_k / (c dt) (module docstring),
+    summed so that float32 keeps ~1e-5 of a step: k hi is exact (`_exact_product_split`), and
+    the large constant `start_index` enters through its integer part.
+    """
+    dtype = delay.dtype
+    k = jnp.arange(n_tau, dtype=dtype)
+    hi, lo = _exact_product_split(step_ratio, n_tau)
+    whole = k * hi
+    whole_floor = jnp.floor(whole)
+    start_floor = jnp.floor(start_index)
+    fraction = (whole - whole_floor) + (start_index - start_floor) + k * lo + residual_steps
+    fraction = fraction + delay / sound_speed_steps
+    up = jnp.ceil(fraction)
+    index = (whole_floor + start_floor + up).astype(jnp.int32)
+    return index, up - fraction
+
+
+def _interval_cubics(index, offset, pressure):
+    """Per knot interval: its length h (steps) and the cubic p + m x + C x^2 + D x^3 in x = steps past the knot.
+
+    A C^1 cubic Hermite spline with three-point slopes m (the parabola through each knot and its
+    neighbours, one-sided at the ends): second-order slopes, third-order interpolation on
+    non-uniform knots.
+    """
+    position = index.astype(pressure.dtype) - offset  # q_k; only its differences are used
+    h = jnp.diff(position, axis=-1)
+    d = jnp.diff(pressure, axis=-1) / h
+    h0, h1, d0, d1 = h[..., :-1], h[..., 1:], d[..., :-1], d[..., 1:]
+    interior = (h1 * d0 + h0 * d1) / (h0 + h1)
+    first = ((2.0 * h[..., :1] + h[..., 1:2]) * d[..., :1] - h[..., :1] * d[..., 1:2]) / (h[..., :1] + h[..., 1:2])
+    last = ((2.0 * h[..., -1:] + h[..., -2:-1]) * d[..., -1:] - h[..., -1:] * d[..., -2:-1]) / (
+        h[..., -1:] + h[..., -2:-1]
+    )
+    slope = jnp.concatenate([first, interior, last], axis=-1)
+    m0, m1 = slope[..., :-1], slope[..., 1:]
+    quadratic = (3.0 * d - 2.0 * m0 - m1) / h
+    cubic = (m0 + m1 - 2.0 * d) / h**2
+    return h, (pressure[..., :-1], m0, quadratic, cubic)
+
+
+def _horner(coefficients, x):
+    p, m, quadratic, cubic = coefficients
+    return p + x * (m + x * (quadratic + x * cubic))
+
+
+def _interval_index(index, n_t):
+    """For each grid point j < n_t, the knot interval k holding it: #{k : c_k <= j} - 1 (clipped).
+
+    The c_k are sorted, so a histogram of them and its cumulative sum count the knots at or
+    before each point: O(n_tau + n_t), measured here 2-4x faster than a binary search.
+    """
+    counts = jnp.zeros(n_t + 1, jnp.int32).at[jnp.clip(index, 0, n_t)].add(1, mode="promise_in_bounds")
+    return jnp.clip(jnp.cumsum(counts[:-1]) - 1, 0, index.size - 2)
+
+
+def _resample(index, offset, pressure, n_t):
+    """One source's history at the grid points 0 <= j < n_t: its cubic spline, zero outside its span."""
+    _, cubics = _interval_cubics(index, offset, pressure)
+    knot = _interval_index(index, n_t)
+    target = jnp.arange(n_t, dtype=jnp.int32)
+    def take(x):  # knot is in range by construction
+        return x.at[knot].get(mode="promise_in_bounds", indices_are_sorted=True)
+
+    x = (target - take(index)).astype(offset.dtype) + take(offset)
+    value = _horner(tuple(take(c) for c in cubics), x)
+    received = (target >= index[0]) & (target < index[-1])
     return jnp.where(received, value, 0.0)
 
 
-def _observer_pressure(observer, observer_time, source_time, sources, sound_speed):
-    """Pressure history (lb/ft^2) at one observer, summed over sources; and min(1 - M_r) per source."""
+def _observer_pressure(observer, reference, start_index, step_ratio, sound_speed_steps, residual_steps, sources, sound_speed, n_t):
+    """Pressure history (lb/ft^2, n_t) at one observer, summed over sources; least 1 - M_r per source."""
+    n_tau = residual_steps.size
 
     @jax.checkpoint  # reverse mode recomputes one source at a time instead of storing all of them
     def one_source(source):
-        pressure, reception_time, doppler = _dipole_pressure(observer, source_time, *source, sound_speed)
-        return _resample(reception_time, pressure, observer_time), jnp.min(doppler)
+        pressure, delay, doppler = _dipole_pressure(observer, reference, *source, sound_speed)
+        index, offset = _knot_grid(delay, start_index, step_ratio, residual_steps, sound_speed_steps, n_tau)
+        return _resample(index, offset, pressure, n_t), jnp.min(doppler)
 
     def add_source(total, source):
         pressure, min_doppler = one_source(source)
         return total + pressure, min_doppler
 
-    return lax.scan(add_source, jnp.zeros_like(observer_time), sources)
+    return lax.scan(add_source, jnp.zeros(n_t, observer[0].dtype), sources)
 
 
-_SOURCE_NAMES = ("position", "velocity", "acceleration", "force", "force_rate")
+@ft.partial(jax.jit, static_argnames=("n_t",))
+def _pressure_at_observers(
+    observers, reference, window_start, window_step, source_time_start, source_time_step, source_time_residual,
+    sources, sound_speed, *, n_t,
+):
+    """Pressure (Pa, n_obs x n_t) at t_j = window_start + j window_step + |x - reference| / c.
 
-
-@jax.jit
-def _pressure_at_observers(observer_time, observers, source_time, sources, sound_speed):
-    """Pressure (Pa, n_obs x n_t) and the least 1 - M_r of each source over all observers."""
+    Also the least 1 - M_r of each source over all observers. `window_start` is relative to
+    each observer's reference delay |x - reference| / c.
+    """
     position, velocity, acceleration, force, force_rate = (jnp.moveaxis(x, -1, 1) for x in sources)
     # (n_sources, 3, n_tau): a component tuple per source for the scan over sources
     sources = (position, velocity / sound_speed, acceleration / sound_speed, force, force_rate)
-    at_observer = ft.partial(
-        _observer_pressure,
-        observer_time=observer_time,
-        source_time=source_time,
-        sources=sources,
-        sound_speed=sound_speed,
-    )
-    batches = split_evenly(observers, _OBSERVER_BATCH)
-    pressure, min_doppler = lax.map(jax.vmap(lambda x: at_observer(tuple(x))), batches)
     n_obs = observers.shape[0]
-    pressure = pressure.reshape(-1, observer_time.size)[:n_obs]
+    start_index = (source_time_start - window_start) / window_step  # knot 0's grid position, steps
+    step_ratio = source_time_step / window_step  # steps per source sample
+    sound_speed_steps = sound_speed * window_step  # ft per step
+    residual_steps = source_time_residual[None, :] / window_step[:, None]
+
+    def at_observer(x, ref, start, ratio, speed, residual):
+        return _observer_pressure(tuple(x), tuple(ref), start, ratio, speed, residual, sources, sound_speed, n_t)
+
+    batches = tuple(
+        split_evenly(a, _OBSERVER_BATCH)
+        for a in (observers, reference, start_index, step_ratio, sound_speed_steps, residual_steps)
+    )
+    pressure, min_doppler = lax.map(lambda b: jax.vmap(at_observer)(*b), batches)
+    pressure = pressure.reshape(-1, n_t)[:n_obs]
     return PA_PER_PSF * pressure, jnp.min(min_doppler.reshape(-1, min_doppler.shape[-1])[:n_obs], axis=0)
+
+
+_SOURCE_NAMES = ("position", "velocity", "acceleration", "force", "force_rate")
 
 
 def _check_shapes(observers, n_tau, sources):
@@ -167,8 +245,7 @@ def _check_times(name: str, x: Array, *, uniform: bool) -> Array:
     xp, values = (np, np.asarray(x)) if concrete else (jnp, x)
     step = (values[-1] - values[0]) / (values.size - 1)
     grid = values[0] + step * xp.arange(values.size, dtype=values.dtype)
-    # A tenth of a step: the interval search then errs by at most one knot interval, near its
-    # ends, where the neighbouring cubic is just as accurate.
+    # A tenth of a step; the pressure is computed on the exactly uniform grid through the ends.
     off_grid = uniform & (xp.max(xp.abs(values - grid)) > 0.1 * step)
     bad = xp.any(xp.diff(values) <= 0) | off_grid
     message = f"{name} must be strictly increasing" + (" and uniformly spaced" if uniform else "")
@@ -220,14 +297,17 @@ def loading_noise(
        (third-order accurate; the seed uses cubic splines);
     3. the sources are summed.
 
-    Observer times outside a source's received span [t_0, t_last] get no contribution from it
-    (zero), so choose `observer_time` inside the span of every source that matters. Float32
-    resolves reception times only to ~1e-7 t: prefer float64 for distant observers, whose t is
-    large against the sampling step.
+    Observer times outside a source's received span [t_0, t_last) get no contribution from it
+    (zero), so choose `observer_time` inside the span of every source that matters. Reception
+    times are handled relative to each observer's distance from the origin (module docstring),
+    so float32 keeps them to ~1e-5 of an observer step; but `observer_time` itself, given in
+    absolute time, carries the float32 rounding of its values (~1e-7 t); `windowed_loading_noise`
+    (the radiation sphere's) takes times relative to each observer instead.
 
     **Arguments:**
 
-    - `observer_time`: uniformly spaced, increasing observer (reception) times, s.
+    - `observer_time`: uniformly spaced, increasing observer (reception) times, s (the pressure
+      is computed on the exactly uniform grid through its first and last values).
     - `observers`: observer positions, ft, fixed in the medium.
     - `source_time`: increasing source times tau at which the source arrays are sampled, s.
     - `position`, `velocity`, `acceleration`: source kinematics, ft, ft/s, ft/s^2.
@@ -259,7 +339,47 @@ def loading_noise(
     observers = check_finite("observers", observers)
     sources = tuple(check_finite(name, value) for name, value in zip(_SOURCE_NAMES, sources))
     sound_speed = check_range("sound_speed_ft_s", sound_speed, 0.0, lower_inclusive=False, units="ft/s")
+    n_t, n_tau = observer_time.size, source_time.size
+    window_step = jnp.broadcast_to((observer_time[-1] - observer_time[0]) / (n_t - 1), observers.shape[:1])
+    window_start = observer_time[0] - jnp.linalg.norm(observers, axis=-1) / sound_speed
+    source_step = (source_time[-1] - source_time[0]) / (n_tau - 1)
+    residual = source_time - (source_time[0] + source_step * jnp.arange(n_tau, dtype=source_time.dtype))
     pressure, min_doppler = _pressure_at_observers(
-        observer_time, observers, source_time, sources, sound_speed
+        observers, jnp.zeros_like(observers), window_start, window_step, source_time[0], source_step, residual,
+        tuple(sources), sound_speed, n_t=n_t,
+    )
+    return _refuse_transonic(pressure, min_doppler)
+
+
+def windowed_loading_noise(
+    window_start: Float[Array, " n_obs"],
+    window_step: Float[Array, " n_obs"],
+    n_t: int,
+    observers: Float[Array, "n_obs 3"],
+    reference: Float[Array, "n_obs 3"],
+    source_time_start: Float[ArrayLike, ""],
+    source_time_step: Float[ArrayLike, ""],
+    position: Float[Array, "n_sources n_tau 3"],
+    velocity: Float[Array, "n_sources n_tau 3"],
+    acceleration: Float[Array, "n_sources n_tau 3"],
+    force: Float[Array, "n_sources n_tau 3"],
+    force_rate: Float[Array, "n_sources n_tau 3"],
+    sound_speed_ft_s: Float[ArrayLike, ""],
+) -> Float[Array, "n_obs n_t"]:
+    """`loading_noise` on per-observer windows, with times relative to each observer.
+
+    Observer o hears t = window_start[o] + |observers[o] - reference[o]| / c + j window_step[o],
+    j < n_t; the sources are sampled at the uniform times source_time_start + k
+    source_time_step. The same formulation and cubic spline as `loading_noise`. Inputs are not
+    checked (the caller builds them); inside `jit` a source reaching M_r >= 1 raises a
+    `RuntimeError` as in `loading_noise`.
+    """
+    dtype = window_step.dtype
+    sound_speed = jnp.asarray(sound_speed_ft_s, dtype)
+    n_tau = position.shape[1]
+    pressure, min_doppler = _pressure_at_observers(
+        observers, reference, window_start, window_step, jnp.asarray(source_time_start, dtype),
+        jnp.asarray(source_time_step, dtype), jnp.zeros(n_tau, dtype),
+        (position, velocity, acceleration, force, force_rate), sound_speed, n_t=n_t,
     )
     return _refuse_transonic(pressure, min_doppler)

@@ -154,6 +154,25 @@ def test_float32_band_levels_match_float64_to_a_tenth_of_a_decibel():
     np.testing.assert_allclose(np.asarray(single.spl_db, np.float64), double.spl_db, atol=0.1)
 
 
+def test_float32_keeps_the_kilohertz_bands_at_25_radii():
+    # At 25 R the reception times are ~0.49 s against a 2.9e-5 s sampling step; in absolute
+    # float32 they round to ~1e-3 of a step, which cost the old kernel the bands 40-80 dB below the
+    # peak (up to 1.7 % of the peak pressure). Times relative to each observer keep ~1e-5 of a
+    # step: here float32 and float64 agree to 0.0005 dB within 30 dB of the maximum and to 0.004
+    # dB within 80 dB. The issue asks 0.1 dB within 30 dB; 0.05 dB within 60 dB is asked here.
+    model = dataclasses.replace(COARSE, samples_per_revolution=6144, band_max_hz=10000.0)
+
+    def sphere(dtype):
+        ac = jax.tree.map(lambda x: jnp.asarray(x, dtype), AH1)
+        alpha = jnp.asarray(np.deg2rad(3.0), dtype)
+        return np.asarray(radiation_sphere(ac, jnp.asarray(MU, dtype), alpha, model=model).spl_db, np.float64)
+
+    single, double = sphere(jnp.float32), sphere(jnp.float64)
+    difference = np.abs(single - double)
+    assert np.max(difference[near_maximum(single, double)]) < 0.1
+    assert np.max(difference[near_maximum(single, double, within_db=60.0)]) < 0.05
+
+
 def test_jit_gives_the_same_sphere():
     jitted = jax.jit(lambda mu, alpha: radiation_sphere(AH1, mu, alpha, model=COARSE).spl_db)
     np.testing.assert_allclose(jitted(MU, np.deg2rad(3.0)), coarse_sphere(3.0).spl_db, rtol=1e-10)
