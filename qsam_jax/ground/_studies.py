@@ -136,6 +136,8 @@ def sel_av_map(
     check_choice("strategy", strategy, STRATEGIES)
     if (gamma_deg is None) == (rate_of_sink_ft_min is None):
         raise ValueError("give exactly one of gamma_deg and rate_of_sink_ft_min")
+    if "n_time" in map_kwargs:
+        raise ValueError("n_time: sel_av_map maps SEL and SEL_av only, without time histories; map a case with map_noise")
     if not isinstance(batch_size, (int, np.integer)) or batch_size < 1:
         raise ValueError(f"batch_size = {batch_size!r} must be an integer >= 1")
     obs = ObserverPlane(spacing_ft=SWEEP_SPACING_FT) if obs is None else obs

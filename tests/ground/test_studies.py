@@ -101,5 +101,7 @@ def test_bad_sweeps_are_refused_before_mapping(db, ah1):
         ground.sel_av_map(db, ah1, np.array([0.16, 0.30]), gamma_deg=-6.0)
     with pytest.raises(ValueError, match=r"descent has alpha_tpp = .* deg"):
         ground.sel_av_map(db, ah1, 0.12, gamma_deg=-20.0)
+    with pytest.raises(ValueError, match="n_time"):
+        ground.sel_av_map(db, ah1, 0.16, gamma_deg=-6.0, n_time=64)
     with pytest.raises(ValueError, match="batch_size"):
         ground.sel_av_map(db, ah1, 0.16, gamma_deg=-6.0, batch_size=0)
