@@ -4,8 +4,9 @@ The spheres come from `qs.spheres.small_database()` (our BVI source model on a c
 mu 0.06-0.26 x alpha_TPP -4.5..13.5 deg); the seed's come from its own model, and the seed
 itself warns that its levels are trends, not absolute (section 5.2). So these tests assert the
 seed's *trends* and each docstring states our numbers beside the seed's. The observer plane is
-the seed's (Fig. 5.8) at 8 x its spacing (440 ft): the trends below hold at 220 ft too (same
-orderings; values within about 1 dB, noted where closer than that matters).
+the seed's (Fig. 5.8) at 8 x its spacing (440 ft): every test here passes (and the expected
+failure still fails) with the plane at 220 ft too; values move by up to 1.7 dB (the low -2 deg
+pass), noted where given.
 """
 
 import jax
