@@ -74,8 +74,11 @@ def _check_in_grid(db, mu, alpha_tpp, what: str) -> None:
         outside = (states < grid[0]) | (states > grid[-1])
         if np.any(outside):
             i = np.unravel_index(np.argmax(outside), outside.shape)
-            shown = (f"{math.degrees(states[i]):.2f} deg", f"[{math.degrees(grid[0]):.2f}, {math.degrees(grid[-1]):.2f}] deg") \
-                if name == "alpha_tpp" else (f"{states[i]:.4f}", f"[{grid[0]:.4f}, {grid[-1]:.4f}]")
+            if name == "alpha_tpp":
+                shown = (f"{math.degrees(states[i]):.2f} deg",
+                         f"[{math.degrees(grid[0]):.2f}, {math.degrees(grid[-1]):.2f}] deg")
+            else:
+                shown = (f"{states[i]:.4f}", f"[{grid[0]:.4f}, {grid[-1]:.4f}]")
             raise ValueError(
                 f"case {tuple(int(k) for k in i)} of the sweep: the {what} has {name} = {shown[0]}, outside the sphere "
                 f"database's grid {shown[1]}; narrow the sweep or use a database that covers it"
@@ -137,7 +140,9 @@ def sel_av_map(
     if (gamma_deg is None) == (rate_of_sink_ft_min is None):
         raise ValueError("give exactly one of gamma_deg and rate_of_sink_ft_min")
     if "n_time" in map_kwargs:
-        raise ValueError("n_time: sel_av_map maps SEL and SEL_av only, without time histories; map a case with map_noise")
+        raise ValueError(
+            "n_time: sel_av_map maps SEL and SEL_av only, without time histories; map a case with map_noise"
+        )
     if not isinstance(batch_size, (int, np.integer)) or batch_size < 1:
         raise ValueError(f"batch_size = {batch_size!r} must be an integer >= 1")
     obs = ObserverPlane(spacing_ft=SWEEP_SPACING_FT) if obs is None else obs

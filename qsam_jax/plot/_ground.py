@@ -93,11 +93,15 @@ def sel_contour_map(
     cases = _cases(noise, GroundNoise, "noise")
     tracks = None if traj is None else (dict(traj) if isinstance(traj, Mapping) else {None: traj})
     if tracks is not None and set(tracks) != set(cases):
-        raise ValueError(f"traj has labels {sorted(map(str, tracks))}, noise has {sorted(map(str, cases))}: give one per map")
+        raise ValueError(
+            f"traj has labels {sorted(map(str, tracks))}, noise has {sorted(map(str, cases))}: give one per map"
+        )
     for label, one in cases.items():
         if not isinstance(one.observers, ObserverPlane):
             where = "noise" if label is None else f"noise[{label!r}]"
-            raise TypeError(f"{where} was mapped to {type(one.observers).__name__}, not an ObserverPlane: no map to draw")
+            raise TypeError(
+                f"{where} was mapped to {type(one.observers).__name__}, not an ObserverPlane: no map to draw"
+            )
     levels = _levels([float(np.max(as_numpy(one.sel_db))) for one in cases.values()], levels_db)
     ncols = min(len(cases), 3) if ncols is None else ncols
     nrows = -(-len(cases) // ncols)
@@ -210,7 +214,9 @@ def sel_av_contours(study, *, levels_db=None, title: str | None = None) -> Figur
     """
     sel_av = as_numpy(study.sel_av_db)
     if sel_av.ndim != 2 or min(sel_av.shape) < 2:
-        raise ValueError(f"study.sel_av_db has shape {sel_av.shape}: the contour maps need a 2-D grid of cases, >= 2 x 2")
+        raise ValueError(
+            f"study.sel_av_db has shape {sel_av.shape}: the contour maps need a 2-D grid of cases, >= 2 x 2"
+        )
     mu = as_numpy(np.broadcast_to(study.mu, sel_av.shape))
     if levels_db is None:
         levels_db = np.arange(np.floor(sel_av.min()), np.ceil(sel_av.max()) + 0.5, 1.0)
