@@ -2,8 +2,9 @@
 
 It is built once with `qsam_jax.spheres.build` into a cache folder and reused: a build is
 resumable and returns a finished database unchanged, so the cache needs no bookkeeping of its
-own. The file name carries a hash of everything that made it (aircraft, grid, source model,
-library version), so a changed model never reads a stale file. The spheres are always computed
+own. The file name carries a hash of everything that made it (aircraft data, grid, source
+model settings, and the code of the packages that compute spheres), so a changed model never
+reads a stale file. The spheres are always computed
 in float32 (tests/source show float32 within 0.1 dB of float64 where levels matter), so the
 float64 test suite and the float32 command line share one file.
 """
@@ -51,6 +52,21 @@ def cache_dir() -> pathlib.Path:
     return pathlib.Path(base) / "qsam_jax"
 
 
+# The packages whose code decides a sphere's values: any edit to them names a new cache file.
+_SPHERE_CODE = ("source", "performance", "atmosphere")
+
+
+def _code_digest() -> str:
+    """sha256 of the sphere-making code and of the aircraft's data file."""
+    root = pathlib.Path(__file__).parents[1]
+    files = [path for package in _SPHERE_CODE for path in sorted((root / package).glob("*.py"))]
+    files.append(root / "data" / "aircraft" / f"{SMALL_AIRCRAFT}.toml")
+    digest = hashlib.sha256()
+    for path in files:
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
 def small_database_path(folder: str | os.PathLike[str] | None = None) -> pathlib.Path:
     """The file `small_database` builds or reuses, in `folder` (default `cache_dir()`)."""
     made_of = {
@@ -59,6 +75,7 @@ def small_database_path(folder: str | os.PathLike[str] | None = None) -> pathlib
         "alpha_tpp_deg": SMALL_ALPHA_TPP_DEG.tolist(),
         "model": SMALL_MODEL,
         "qsam_jax_version": __version__,
+        "code": _code_digest(),
     }
     digest = hashlib.sha256(json.dumps(made_of, sort_keys=True).encode()).hexdigest()[:12]
     return pathlib.Path(folder or cache_dir()) / f"small-{SMALL_AIRCRAFT}-{digest}.nc"

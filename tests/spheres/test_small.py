@@ -1,5 +1,7 @@
 """The cached small AH-1 database: where it lives, what names it, and what it covers."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -27,6 +29,19 @@ def test_a_changed_source_model_or_grid_names_another_file(monkeypatch, tmp_path
     assert qs.spheres.small_database_path(tmp_path) != base
     monkeypatch.undo()
     assert qs.spheres.small_database_path(tmp_path) == base
+
+
+def test_an_edit_to_the_sphere_code_names_another_file(monkeypatch, tmp_path):
+    """The hash covers the code of the source model: a cache built by older code is not reused."""
+    base = qs.spheres.small_database_path(tmp_path)
+    real_read_bytes = pathlib.Path.read_bytes
+
+    def edited(path):
+        text = real_read_bytes(path)
+        return text + b"# edited" if path.name == "_wake.py" else text
+
+    monkeypatch.setattr(pathlib.Path, "read_bytes", edited)
+    assert qs.spheres.small_database_path(tmp_path) != base
 
 
 def test_the_source_model_is_a_valid_bvi_source_model():
