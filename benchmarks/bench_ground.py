@@ -11,7 +11,9 @@ interpolation of band energies, spreading (C.6), absorption (C.7), A-weighting, 
 arrival times (D.2), SEL (5.5) and SEL_av (5.6); it loops over elements, vectorised over observers
 and bands. Reported: medians of several runs after compilation (wall and process CPU time, the
 latter steadier on a shared machine), their ratios, the largest SEL difference, and the process's
-peak resident memory after each stage. Run:  python benchmarks/bench_ground.py [--x64]
+peak resident memory after each stage. Both the forward pass and the first gradient take the
+trajectory as a traced argument (so the Doppler-shifted weighting path is on, as in an
+optimisation with wind as a variable). Run:  python benchmarks/bench_ground.py [--x64]
 """
 
 from __future__ import annotations
@@ -119,11 +121,16 @@ def main(x64: bool = False):
 
     gradient = jax.jit(jax.value_and_grad(sel_av))
     gamma = np.asarray(-6.0, dtype=dtype)
+    # The same mapping as `forward`, differentiated with respect to every control point field.
+    traj_gradient = eqx.filter_jit(
+        eqx.filter_value_and_grad(lambda traj: qs.ground.map_noise(db, traj, plane, n_time=None).sel_av_db)
+    )
 
     rows = []
     for name, fn, repeats in (
         ("forward SEL, SEL_av", lambda: jax.block_until_ready(forward(traj)), 5),
         ("  + time histories (n_time=512)", lambda: jax.block_until_ready(histories(traj)), 3),
+        ("value and gradient of SEL_av (d/d every control point)", lambda: jax.block_until_ready(traj_gradient(traj)), 3),
         ("value and gradient of SEL_av (d/d gamma, through build)", lambda: jax.block_until_ready(gradient(gamma)), 3),
     ):
         start = time.perf_counter()
@@ -148,7 +155,10 @@ def main(x64: bool = False):
     print(f"  {'numpy forward SEL (same mapping)':58s} {'':8s} {numpy_wall:7.2f}s {numpy_cpu:7.2f}s")
     fwd_wall, fwd_cpu = rows[0][2], rows[0][3]
     print(f"  ratio numpy / jax forward: {numpy_wall / fwd_wall:.1f} (wall), {numpy_cpu / fwd_cpu:.1f} (cpu)")
-    print(f"  ratio gradient / forward:  {rows[2][2] / fwd_wall:.1f} (wall), {rows[2][3] / fwd_cpu:.1f} (cpu)")
+    print(f"  ratio gradient (d/d control points) / forward: {rows[2][2] / fwd_wall:.1f} (wall), "
+          f"{rows[2][3] / fwd_cpu:.1f} (cpu)")
+    print(f"  ratio gradient (d/d gamma through build) / forward: {rows[3][2] / fwd_wall:.1f} (wall), "
+          f"{rows[3][3] / fwd_cpu:.1f} (cpu)")
     print(f"  max |SEL_jax - SEL_numpy| = {difference:.1e} dB")
     print(f"  per element and observer: {fwd_cpu / (n_obs * n_cp) * 1e9:.0f} ns cpu forward")
 

@@ -28,7 +28,7 @@ import xarray as xr
 from .. import __version__, ground, spheres, trajectory, units
 from .._validation import check_choice
 from ..atmosphere import absorption_db_per_ft
-from ..plot._ground_maps import level_histories, sel_contour_map
+from ..plot import sel_contour_map, sla_time_histories
 from ..spheres._small import SMALL_AIRCRAFT
 from . import _args, _files, _spec, _trajectory
 
@@ -305,7 +305,8 @@ def write_ground_noise(
     _files.write_dataset(path, history_dataset(histories, attrs))
     entry["files"].append(path.name)
     if plots:
-        _files.write_figure(out / f"{prefix}histories.png", level_histories(histories, title=title))
+        figure = sla_time_histories(histories, at=_marks(listed), title=title)
+        _files.write_figure(out / f"{prefix}histories.png", figure)
         entry["files"].append(f"{prefix}histories.png")
     names = listed.names or tuple(str(i) for i in range(listed.points.shape[0]))
     entry["observers"] = {

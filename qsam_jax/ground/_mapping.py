@@ -27,8 +27,9 @@ import xarray as xr
 from jaxtyping import Array, Bool, Float
 
 from .. import units
-from .._validation import check_choice, check_range, is_concrete, refuse_if
-from ..atmosphere import a_weighting_db, absorption_db_per_ft
+from .._validation import check_choice, check_finite, check_range, is_concrete, refuse_if
+from ..atmosphere import _weighting, a_weighting_db, absorption_db_per_ft
+from ..spheres import _select
 from ..trajectory import Trajectory
 from ._geometry import (
     absorption_db,
@@ -42,18 +43,15 @@ from ._geometry import (
     spreading_db,
     tip_path_plane_tilt,
 )
-from ._histories import cubic_hermite, resample_cubic
+from ._histories import resample_cubic
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import AbstractObservers
-from ._sphere_lookup import sphere_energy
+from ._sphere_lookup import selected_sphere_energy
 
 WEIGHTINGS = ("A", "Z")
 EXPOSURES = ("arrival-spread", "revolution")
-# Doppler factors at which the A-weighting is tabulated, across 1 -/+ max(|M_w|, 0.05) (0.05 is
-# a 33 kt wind); cubic Hermite interpolation in log(s) is within 1e-8 dB of the closed form.
-_DOPPLER_NODES = 17
-_DOPPLER_SPAN_MIN = 0.05
 _DB = 10.0 / math.log(10.0)  # 10 log10(x) = _DB ln(x)
+_A1000_FACTOR = 10.0 ** (-_weighting.A1000_DB / 10.0)  # the A-weighting's normalisation, as energy
 # Band centres the absorption model takes: ISO 9613-1's 50 Hz to 10 kHz nominal bands, to their
 # outer band edges (1/6 octave beyond the nominal centres).
 ABSORPTION_BANDS_HZ = (50.0 * 2.0 ** (-1 / 6), 10000.0 * 2.0 ** (1 / 6))
@@ -148,50 +146,34 @@ def _sources(traj: Trajectory, dtype) -> _Sources:
 
 
 class _Weighting(eqx.Module):
-    """Band weightings (dB) as a function of the Doppler factor s: values and slopes d/d(log s)
-    at s = exp(log_s_min + k log_s_step), cubic Hermite in log(s) between them (so the
-    derivative with respect to s is continuous); one row when no shift can change them."""
+    """A band weighting as a factor on energy, 10^(W_b/10), as a function of the Doppler factor s.
 
-    table_db: Float[Array, "n_s n_band"]
-    slope_db: Float[Array, "n_s n_band"]
-    log_s_min: Float[Array, ""]
-    log_s_step: Float[Array, ""]
+    Without a shift (`shifted` False) it is the constant `factor` per band. With one it is the
+    A-weighting's closed form (IEC 61672-1 eq E.6) at f_b s, squared into a product of ratios
+    of order one, (f^2/(f^2+f1^2))^2 (f^2/(f^2+f2^2)) (f^2/(f^2+f3^2)) (f4^2/(f^2+f4^2))^2 10^(-A1000/10),
+    which has no logarithm or exponential, stays in range in float32, and differentiates in s
+    without any table to gather from (a tabulated weighting made most of the gradient's cost).
+    """
+
+    factor: Float[Array, " n_band"]
+    band_hz_sq: Float[Array, " n_band"]
+    shifted: bool = eqx.field(static=True)
 
     def __call__(self, doppler: Float[Array, ""]) -> Float[Array, " n_band"]:
-        n_s = self.table_db.shape[0]
-        if n_s == 1:
-            return self.table_db[0]
-        u = jnp.clip((jnp.log(doppler) - self.log_s_min) / self.log_s_step, 0.0, n_s - 1)
-        k = jnp.clip(jnp.floor(u), 0, n_s - 2)
-        s = u - k
-        k = k.astype(jnp.int32)
-        step = self.log_s_step
-        return cubic_hermite(
-            s, self.table_db[k], self.table_db[k + 1], step * self.slope_db[k], step * self.slope_db[k + 1]
-        )
+        if not self.shifted:
+            return self.factor
+        f2 = self.band_hz_sq * doppler**2
+        r1, r2, r3 = f2 / (f2 + _weighting.F1_HZ**2), f2 / (f2 + _weighting.F2_HZ**2), f2 / (f2 + _weighting.F3_HZ**2)
+        r4 = _weighting.F4_HZ**2 / (f2 + _weighting.F4_HZ**2)
+        return (r1 * r1) * r2 * r3 * (r4 * r4) * _A1000_FACTOR
 
 
-def _weighting(weighting: str, band_hz, wind_mach: Float[Array, ""], doppler: bool, dtype) -> _Weighting:
-    """The weighting of `weighting` ("A" or "Z") at the band centres; with `doppler`, tabulated
-    over the Doppler factors 1 -/+ max(|M_w|, 0.05) that a wind of Mach `wind_mach` can cause."""
-    zero = jnp.zeros((), dtype)
+def _band_weighting(weighting: str, band_hz, doppler: bool, dtype) -> _Weighting:
+    """The weighting of `weighting` ("A" or "Z") at the band centres, shifted by the Doppler factor if `doppler`."""
+    band_hz = jnp.asarray(band_hz, dtype)
     if weighting == "Z":
-        flat = jnp.zeros((1, band_hz.size), dtype)
-        return _Weighting(flat, flat, zero, zero)
-    if not doppler:
-        flat = jnp.zeros((1, band_hz.size), dtype)
-        return _Weighting(a_weighting_db(band_hz)[None, :].astype(dtype), flat, zero, zero)
-    # Nodes symmetric in log(s), the middle one at s = 1 exactly: calm air reads the exact weighting.
-    half = -jnp.log1p(-jnp.maximum(jnp.abs(wind_mach), _DOPPLER_SPAN_MIN))  # >= log(1 + span)
-    middle = (_DOPPLER_NODES - 1) // 2
-    step = half / middle
-    log_s = step * (jnp.arange(_DOPPLER_NODES, dtype=step.dtype) - middle)
-
-    def shifted(log_s):
-        return a_weighting_db(band_hz[None, :] * jnp.exp(log_s)[:, None])
-
-    table, slope = jax.jvp(shifted, (log_s,), (jnp.ones_like(log_s),))
-    return _Weighting(table.astype(dtype), slope.astype(dtype), (-half).astype(dtype), step.astype(dtype))
+        return _Weighting(jnp.ones_like(band_hz), band_hz**2, False)
+    return _Weighting(jnp.exp(a_weighting_db(band_hz).astype(dtype) / _DB), band_hz**2, doppler)
 
 
 class _Propagation(eqx.Module):
@@ -223,26 +205,48 @@ def _propagation(
         psi0=jnp.asarray(db.psi[0], dtype=dtype),
         theta=jnp.asarray(db.theta, dtype=dtype),
         absorption_db_per_ft=jnp.asarray(absorption, dtype=dtype),
-        weighting=_weighting(weighting, band_hz, wind_mach, doppler, dtype),
+        weighting=_band_weighting(weighting, band_hz, doppler, dtype),
         exposure=exposure,
     )
 
 
+class _Sphere(eqx.Module):
+    """An element's selected sphere (band energies) and its derivatives with respect to the
+    state (mu, alpha_TPP) it was selected at (see `selected_sphere_energy`)."""
+
+    energy: Float[Array, "*n n_psi n_theta n_band"]
+    d_energy_d_state: Float[Array, "*n 2 n_psi n_theta n_band"]
+    state: Float[Array, "*n 2"]
+
+
+def _state_in_grid(name: str, x, grid, valid, *, clamp: bool, units: str = ""):
+    """Element states `x` refused outside the database's `grid` (compared in the grid's precision,
+    as `SphereDatabase.select` does), or clipped onto it with `clamp`; invalid elements, which
+    add nothing, are moved onto the grid."""
+    x = jnp.where(valid, x, grid[0].astype(x.dtype))
+    if clamp:
+        return jnp.clip(check_finite(name, x), grid[0].astype(x.dtype), grid[-1].astype(x.dtype))
+    query = x.astype(grid.dtype)
+    outside = ~jnp.isfinite(query) | (query < grid[0]) | (query > grid[-1])
+    unit = f" {units}" if units else ""
+    return refuse_if(x, jnp.any(outside), f"{name} is NaN or outside the sphere database's grid{unit} (clamp=True clamps)")
+
+
 def _received(
-    observer: Float[Array, "3"], source: _Sources, energy: Float[Array, "n_psi n_theta n_band"], path: _Propagation
+    observer: Float[Array, "3"], source: _Sources, sphere: _Sphere, path: _Propagation
 ) -> tuple[Float[Array, ""], Float[Array, ""], Float[Array, ""]]:
     """(10^(SLA_n/10), t_obs, Delta t_n) of one element at one observer (steps 2-5 above)."""
     ray = observer - source.centre
     rho = bubble_radius(ray, path.wind_mach)
     ray_air = air_mass_ray(ray, path.wind_mach, rho)
     psi, theta = sphere_angles(source.axes @ ray_air)
-    bands = sphere_energy(energy, path.psi0, path.theta, psi, theta)
-    gain_db = (
-        spreading_db(rho, path.radius_ft)
-        + absorption_db(path.absorption_db_per_ft, rho)
-        + path.weighting(doppler_factor(path.wind_mach, ray_air, rho))
+    bands = selected_sphere_energy(
+        sphere.energy, sphere.d_energy_d_state, sphere.state, path.psi0, path.theta, psi, theta
     )
-    received = jnp.sum(bands * jnp.exp(gain_db / _DB))
+    # Spreading (eq C.6) on the sum, absorption (eq C.7) and weighting per band, all as energy factors.
+    spreading = jnp.exp(spreading_db(rho, path.radius_ft) / _DB)
+    weighted = path.weighting(doppler_factor(path.wind_mach, ray_air, rho))
+    received = spreading * jnp.sum(bands * weighted * jnp.exp(absorption_db(path.absorption_db_per_ft, rho) / _DB))
     if path.exposure == "revolution":
         spread = source.duration_s
     else:
@@ -292,15 +296,27 @@ def _map(
     chunks = _split(padded, n_steps)
     padded_points = _padded(points, n_batches * observer_chunk)
     histories = n_time is not None
+    # Every stored sphere in energy, once; the selection sums four of them per element.
+    table = _select.energy_table(db.spl_db.astype(dtype), db.complete)
+    mu_grid, alpha_grid = db.mu.astype(dtype), db.alpha_tpp.astype(dtype)
 
     # Both loops are checkpointed: the gradient keeps one exposure vector per element chunk
     # and recomputes the rest, so memory does not grow with observers x elements x bands
-    # (and storing per-batch residuals in the inner loop was slower than recomputing them).
+    # (storing per-batch residuals in the inner loop was slower than recomputing them, and not
+    # checkpointing the element loop kept every chunk's spheres for no measurable gain).
     @jax.checkpoint
     def step(total, chunk: _Sources):
-        spl = db.select(chunk.mu, chunk.alpha_tpp, clamp=clamp)
-        energy = jnp.exp(spl.astype(dtype) / _DB)
+        mu = _state_in_grid("traj.mu", chunk.mu, db.mu, chunk.valid, clamp=clamp)
+        alpha = _state_in_grid("traj.alpha_tpp", chunk.alpha_tpp, db.alpha_tpp, chunk.valid, clamp=clamp, units="rad")
+        energy, d_state, _, missing = _select.select_energy(
+            mu_grid, alpha_grid, table, db.complete, db.drag_coefficient.astype(dtype), mu, alpha,
+            method="bilinear", clamp=clamp,
+        )
+        energy = refuse_if(energy, missing, "traj needs spheres that the sphere database does not have (complete "
+                           "is False there: an unfinished build)")
+        energy = _Sphere(energy, d_state, jnp.stack([mu, alpha], axis=-1))
 
+        @jax.checkpoint
         @jax.checkpoint
         def at_observer(point):
             received, arrival, spread = jax.vmap(_received, in_axes=(None, 0, 0, None))(point, chunk, energy, path)
@@ -490,7 +506,7 @@ def map_noise(
         coefficients = absorption_db_per_ft(band_hz, temperature_c, relative_humidity, pressure_kpa)
     else:
         coefficients = np.zeros(np.shape(band_hz))
-    if absorption:
+    if absorption and is_concrete(band_hz):  # band centres are coordinates: concrete but for a db made in jit
         _check_absorption_bands(band_hz)
     if not clamp and is_concrete((db.mu, db.alpha_tpp, traj)):
         _check_states_in_grid(db, traj)  # db.select refuses these too, but only once the mapping runs

@@ -4,8 +4,34 @@ from __future__ import annotations
 
 import math
 
+import jax
 import jax.numpy as jnp
+from jax.custom_derivatives import SymbolicZero
 from jaxtyping import Array, Float
+
+
+def _cell(n_psi: int, psi0, theta_grid, psi, theta):
+    """Corner indices (i0, i1, j0) and weights (w_psi, w_theta) of the bilinear cell holding
+    (psi, theta), and d w_theta / d theta (0 where w_theta is clamped)."""
+    u = (psi - psi0) * (n_psi / (2.0 * math.pi))
+    cell = jnp.floor(u)
+    w_psi = u - cell
+    i0 = jnp.mod(cell.astype(jnp.int32), n_psi)
+    i1 = jnp.mod(i0 + 1, n_psi)
+    j0 = jnp.clip(jnp.searchsorted(theta_grid, theta, side="right", method="compare_all") - 1, 0, theta_grid.size - 2)
+    lower, upper = theta_grid[j0], theta_grid[j0 + 1]
+    raw = (theta - lower) / (upper - lower)
+    w_theta = jnp.clip(raw, 0.0, 1.0)
+    dw_theta = jnp.where((raw > 0.0) & (raw < 1.0), 1.0 / (upper - lower), 0.0)
+    return i0, i1, j0, w_psi, w_theta, dw_theta
+
+
+def _bilinear(table, i0, i1, j0, w_psi, w_theta):
+    """The four corners of `table` (n_psi, n_theta, ...) and their bilinear blend."""
+    c00, c01 = table[i0, j0], table[i0, j0 + 1]
+    c10, c11 = table[i1, j0], table[i1, j0 + 1]
+    blend = (1.0 - w_psi) * ((1.0 - w_theta) * c00 + w_theta * c01) + w_psi * ((1.0 - w_theta) * c10 + w_theta * c11)
+    return blend, (c00, c01, c10, c11)
 
 
 def sphere_energy(
@@ -24,15 +50,61 @@ def sphere_energy(
     grid rows and constant beyond the first and last: an observer above the sphere's +30 deg
     limit (or below its lowest row) gets the edge row's value.
     """
-    n_psi = energy.shape[0]
-    u = (psi - psi0) * (n_psi / (2.0 * math.pi))
-    cell = jnp.floor(u)
-    w_psi = u - cell
-    i0 = jnp.mod(cell.astype(jnp.int32), n_psi)
-    i1 = jnp.mod(i0 + 1, n_psi)
-    j0 = jnp.clip(jnp.searchsorted(theta_grid, theta, side="right", method="compare_all") - 1, 0, theta_grid.size - 2)
-    lower, upper = theta_grid[j0], theta_grid[j0 + 1]
-    w_theta = jnp.clip((theta - lower) / (upper - lower), 0.0, 1.0)
-    at_i0 = (1.0 - w_theta) * energy[i0, j0] + w_theta * energy[i0, j0 + 1]
-    at_i1 = (1.0 - w_theta) * energy[i1, j0] + w_theta * energy[i1, j0 + 1]
-    return (1.0 - w_psi) * at_i0 + w_psi * at_i1
+    i0, i1, j0, w_psi, w_theta, _ = _cell(energy.shape[0], psi0, theta_grid, psi, theta)
+    return _bilinear(energy, i0, i1, j0, w_psi, w_theta)[0]
+
+
+@jax.custom_jvp
+def selected_sphere_energy(
+    energy: Float[Array, "n_psi n_theta n_band"],
+    d_energy_d_state: Float[Array, "2 n_psi n_theta n_band"],
+    state: Float[Array, "2"],
+    psi0: Float[Array, ""],
+    theta_grid: Float[Array, " n_theta"],
+    psi: Float[Array, ""],
+    theta: Float[Array, ""],
+) -> Float[Array, " n_band"]:
+    """`sphere_energy` of a sphere selected at the state (mu, alpha_TPP) = `state`, with a
+    derivative that needs no scatter.
+
+    `energy` is the selected sphere taken as constant in `state` (its tangent may only come
+    from the database's levels), and `d_energy_d_state` its derivatives with respect to mu and
+    alpha_TPP (leading axis; a trailing one made the gradient copy every gathered pair). The value is `sphere_energy(energy, ...)`; the derivative with respect to
+    `state` is the same bilinear reading of `d_energy_d_state`, with respect to (psi, theta)
+    the slopes of the bilinear cell. So reverse mode multiplies gathered values by scalars
+    instead of transposing the gathers into scatter-adds into every element's sphere, which
+    dominated the mapping's gradient. Differentiating with respect to the sphere data (the
+    `energy` tangent) still transposes to a scatter-add. First order only: the derivative
+    rule treats `d_energy_d_state` as exact, so second derivatives with respect to the state
+    (Hessians) are not supported.
+    """
+    return sphere_energy(energy, psi0, theta_grid, psi, theta)
+
+
+def _is_zero(tangent) -> bool:
+    return isinstance(tangent, SymbolicZero)
+
+
+def _selected_sphere_energy_jvp(primals, tangents):
+    energy, d_state, _, psi0, theta_grid, psi, theta = primals
+    e_dot, _, state_dot, psi0_dot, grid_dot, psi_dot, theta_dot = tangents
+    if not (_is_zero(psi0_dot) and _is_zero(grid_dot)):
+        raise NotImplementedError("differentiating with respect to the sphere's (psi, theta) grid is not supported")
+    i0, i1, j0, w_psi, w_theta, dw_theta = _cell(energy.shape[0], psi0, theta_grid, psi, theta)
+    value, (c00, c01, c10, c11) = _bilinear(energy, i0, i1, j0, w_psi, w_theta)
+    tangent = jnp.zeros_like(value)
+    if not _is_zero(psi_dot):
+        slope = (energy.shape[0] / (2.0 * math.pi)) * ((1.0 - w_theta) * (c10 - c00) + w_theta * (c11 - c01))
+        tangent = tangent + slope * psi_dot
+    if not _is_zero(theta_dot):
+        slope = dw_theta * ((1.0 - w_psi) * (c01 - c00) + w_psi * (c11 - c10))
+        tangent = tangent + slope * theta_dot
+    if not _is_zero(state_dot):
+        for k in range(2):
+            tangent = tangent + _bilinear(d_state[k], i0, i1, j0, w_psi, w_theta)[0] * state_dot[k]
+    if not _is_zero(e_dot):
+        tangent = tangent + _bilinear(e_dot, i0, i1, j0, w_psi, w_theta)[0]
+    return value, tangent
+
+
+selected_sphere_energy.defjvp(_selected_sphere_energy_jvp, symbolic_zeros=True)

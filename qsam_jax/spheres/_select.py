@@ -10,6 +10,7 @@ constant-gamma_eff curve through the query). A `Stencil` holds which four and th
 from __future__ import annotations
 
 import functools
+import math
 from typing import NamedTuple
 
 import jax
@@ -139,3 +140,56 @@ def select(
     # masked to no energy at all, so that neither it nor its derivative leaks NaN into the result.
     levels = jnp.where(present[..., None, None, None], spl_db[stencil.mu_index, stencil.alpha_index], -jnp.inf)
     return energy_sum_db(levels, stencil.weight[..., None, None, None], axis=-4), outside, missing
+
+
+def energy_table(spl_db: Float[Array, "n_mu n_alpha n_psi n_theta n_band"], complete: Bool[Array, "n_mu n_alpha"]):
+    """Mean-square pressures 10^(SPL/10) of every stored sphere, 0 where a sphere is missing
+    (its NaN levels never reach an exponential, so no NaN reaches a derivative)."""
+    present = complete[:, :, None, None, None]
+    return jnp.where(present, jnp.exp(jnp.where(present, spl_db, 0.0) * (math.log(10.0) / 10.0)), 0.0)
+
+
+def select_energy(
+    mu_grid: Float[Array, " n_mu"],
+    alpha_grid: Float[Array, " n_alpha"],
+    energy: Float[Array, "n_mu n_alpha n_psi n_theta n_band"],
+    complete: Bool[Array, "n_mu n_alpha"],
+    drag_coefficient: Float[Array, ""],
+    mu: Float[Array, " n"],
+    alpha_tpp: Float[Array, " n"],
+    *,
+    method: str,
+    clamp: bool,
+) -> tuple[Float[Array, "n n_psi n_theta n_band"], Float[Array, "n 2 n_psi n_theta n_band"], Bool[Array, ""],
+           Bool[Array, ""]]:
+    """`select` in energy, for the ground mapping: (the energies of the interpolated spheres,
+    taken as constant in (mu, alpha_tpp); their derivatives with respect to (mu, alpha_tpp); the
+    two flags of `select`).
+
+    `energy` is `energy_table(spl_db, complete)`, computed once per database. The energies are
+    the stencil's weighted sum without the round trip through dB, and their tangent comes from
+    `energy` alone; the derivatives with respect to the state are the weights' derivatives
+    applied to the same stored spheres (`qsam_jax.ground`'s sphere reading uses them, so that
+    its gradient needs no scatter). Queries must be inside the grid (or clamped) already.
+    """
+
+    def weights(mu, alpha_tpp):
+        if method == "bilinear":
+            stencil, outside = bilinear(mu_grid, alpha_grid, mu, alpha_tpp), jnp.asarray(False)
+        else:
+            stencil, outside = gamma_effective(mu_grid, alpha_grid, mu, alpha_tpp, drag_coefficient, clamp=clamp)
+        return stencil.weight, (stencil, outside)
+
+    mu, alpha_tpp = jax.lax.stop_gradient((mu, alpha_tpp))
+    one, zero = jnp.ones_like(mu), jnp.zeros_like(mu)
+    weight, d_weight_d_mu, (stencil, outside) = jax.jvp(weights, (mu, alpha_tpp), (one, zero), has_aux=True)
+    _, d_weight_d_alpha = jax.jvp(lambda a: weights(mu, a)[0], (alpha_tpp,), (one,))
+    present = complete[stencil.mu_index, stencil.alpha_index]
+    missing = jnp.any(~present & (weight > 0))
+    stored = energy[stencil.mu_index, stencil.alpha_index]  # (n, 4, n_psi, n_theta, n_band)
+    spread = lambda w: jnp.einsum("nk,nk...->n...", w, stored)  # noqa: E731
+    constant = jax.lax.stop_gradient(stored)
+    d_state = jnp.stack(
+        [jnp.einsum("nk,nk...->n...", w, constant) for w in (d_weight_d_mu, d_weight_d_alpha)], axis=1
+    )
+    return spread(weight), d_state, outside, missing
