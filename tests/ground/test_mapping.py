@@ -331,3 +331,53 @@ def test_bands_outside_the_absorption_model_are_refused(element):
         ground.map_noise(wide, element, FAR, n_time=None)
     levels = element_levels(wide, element, weighting="Z", absorption=False)
     np.testing.assert_allclose(levels, L0 + 10 * np.log10(2) + 20 * np.log10(R0 / distances(element)), atol=1e-9)
+
+
+def test_the_doppler_shifted_a_weighting_is_iec_61672s_closed_form():
+    """The mapping's energy factor 10^(A(f s)/10), a rational function of (f s)^2, is A(f s) of eq E.6."""
+    from qsam_jax.ground._mapping import _band_weighting
+
+    bands = qs.atmosphere.third_octave_bands(50.0, 10000.0).center_hz
+    weighting = _band_weighting("A", bands, True, jnp.float64)
+    for s in (0.93, 1.0, 1.07):
+        expected = np.asarray(qs.atmosphere.a_weighting_db(bands * s))
+        np.testing.assert_allclose(10 * np.log10(np.asarray(weighting(jnp.asarray(s)))), expected, atol=1e-9)
+    calm = _band_weighting("A", bands, False, jnp.float64)
+    np.testing.assert_allclose(10 * np.log10(np.asarray(calm(jnp.asarray(1.3)))), qs.atmosphere.a_weighting_db(bands),
+                               atol=1e-12)  # no shift: the weighting at the band centres
+
+
+def test_reading_a_selected_sphere_differentiates_like_interpolating_the_selection():
+    """selected_sphere_energy's custom derivative equals autodiff of select-then-interpolate (in
+    psi, theta, mu and alpha_TPP, and in the sphere data) away from cell edges."""
+    from qsam_jax.ground._sphere_lookup import selected_sphere_energy
+    from qsam_jax.spheres import _select
+
+    rng = np.random.default_rng(5)
+    spl = 90.0 + 10.0 * rng.random((3, 3, PSI.size, THETA.size, BANDS.size))
+    db = qs.spheres.SphereDatabase.from_arrays(
+        mu=np.array([0.1, 0.2, 0.3]), alpha_tpp=np.array([-0.1, 0.0, 0.1]), psi=PSI, theta=THETA, band_hz=BANDS,
+        spl_db=spl, radius_ft=R0,
+    )
+    psi0, grid = db.psi[0], db.theta
+
+    def plain(spl_db, mu, alpha, psi, theta):
+        table = _select.energy_table(spl_db, db.complete)
+        stencil = _select.bilinear(db.mu, db.alpha_tpp, mu[None], alpha[None])
+        sphere = jnp.einsum("k,k...->...", stencil.weight[0], table[stencil.mu_index[0], stencil.alpha_index[0]])
+        return jnp.sum(ground.sphere_energy(sphere, psi0, grid, psi, theta) * jnp.array([1.0, 2.0, 3.0]))
+
+    def custom(spl_db, mu, alpha, psi, theta):
+        table = _select.energy_table(spl_db, db.complete)
+        energy, d_state, _, _ = _select.select_energy(
+            db.mu, db.alpha_tpp, table, db.complete, db.drag_coefficient, mu[None], alpha[None],
+            method="bilinear", clamp=False,
+        )
+        state = jnp.stack([mu, alpha])
+        return jnp.sum(selected_sphere_energy(energy[0], d_state[0], state, psi0, grid, psi, theta)
+                       * jnp.array([1.0, 2.0, 3.0]))
+
+    args = (db.spl_db, jnp.asarray(0.17), jnp.asarray(0.03), jnp.asarray(2.0), jnp.asarray(-0.7))
+    assert float(custom(*args)) == pytest.approx(float(plain(*args)), rel=1e-13)
+    for got, want in zip(jax.grad(custom, argnums=range(5))(*args), jax.grad(plain, argnums=range(5))(*args)):
+        np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-300)
