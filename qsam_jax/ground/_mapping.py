@@ -46,7 +46,7 @@ from ._geometry import (
 from ._histories import resample_cubic
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import AbstractObservers
-from ._sphere_lookup import selected_sphere_energy
+from ._sphere_lookup import selected_sphere_band_sum
 
 WEIGHTINGS = ("A", "Z")
 EXPOSURES = ("arrival-spread", "revolution")
@@ -240,13 +240,13 @@ def _received(
     rho = bubble_radius(ray, path.wind_mach)
     ray_air = air_mass_ray(ray, path.wind_mach, rho)
     psi, theta = sphere_angles(source.axes @ ray_air)
-    bands = selected_sphere_energy(
-        sphere.energy, sphere.d_energy_d_state, sphere.state, path.psi0, path.theta, psi, theta
-    )
     # Spreading (eq C.6) on the sum, absorption (eq C.7) and weighting per band, all as energy factors.
     spreading = jnp.exp(spreading_db(rho, path.radius_ft) / _DB)
     weighted = path.weighting(doppler_factor(path.wind_mach, ray_air, rho))
-    received = spreading * jnp.sum(bands * weighted * jnp.exp(absorption_db(path.absorption_db_per_ft, rho) / _DB))
+    gains = weighted * jnp.exp(absorption_db(path.absorption_db_per_ft, rho) / _DB)
+    received = spreading * selected_sphere_band_sum(
+        sphere.energy, sphere.d_energy_d_state, sphere.state, path.psi0, path.theta, psi, theta, gains
+    )
     if path.exposure == "revolution":
         spread = source.duration_s
     else:

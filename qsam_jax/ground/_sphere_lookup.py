@@ -108,3 +108,53 @@ def _selected_sphere_energy_jvp(primals, tangents):
 
 
 selected_sphere_energy.defjvp(_selected_sphere_energy_jvp, symbolic_zeros=True)
+
+
+@jax.custom_jvp
+def selected_sphere_band_sum(
+    energy: Float[Array, "n_psi n_theta n_band"],
+    d_energy_d_state: Float[Array, "2 n_psi n_theta n_band"],
+    state: Float[Array, "2"],
+    psi0: Float[Array, ""],
+    theta_grid: Float[Array, " n_theta"],
+    psi: Float[Array, ""],
+    theta: Float[Array, ""],
+    gains: Float[Array, " n_band"],
+) -> Float[Array, ""]:
+    """sum_b gains_b E_b(psi, theta): the band energies of `selected_sphere_energy`, each times its
+    propagation gain, summed.
+
+    The same derivatives as `selected_sphere_energy`, but each partial derivative with respect
+    to psi, theta, mu and alpha_TPP is its own sum over the bands, formed while the value is;
+    reverse mode then multiplies scalars, where reading the bands and summing them after kept
+    every band's slopes for the transpose to reduce one input at a time.
+    """
+    return jnp.sum(selected_sphere_energy(energy, d_energy_d_state, state, psi0, theta_grid, psi, theta) * gains)
+
+
+def _selected_sphere_band_sum_jvp(primals, tangents):
+    energy, d_state, _, psi0, theta_grid, psi, theta, gains = primals
+    e_dot, _, state_dot, psi0_dot, grid_dot, psi_dot, theta_dot, gains_dot = tangents
+    if not (_is_zero(psi0_dot) and _is_zero(grid_dot)):
+        raise NotImplementedError("differentiating with respect to the sphere's (psi, theta) grid is not supported")
+    i0, i1, j0, w_psi, w_theta, dw_theta = _cell(energy.shape[0], psi0, theta_grid, psi, theta)
+    bands, (c00, c01, c10, c11) = _bilinear(energy, i0, i1, j0, w_psi, w_theta)
+    value = jnp.sum(bands * gains)
+    tangent = jnp.zeros_like(value)
+    if not _is_zero(psi_dot):
+        slope = (energy.shape[0] / (2.0 * math.pi)) * ((1.0 - w_theta) * (c10 - c00) + w_theta * (c11 - c01))
+        tangent = tangent + jnp.sum(slope * gains) * psi_dot
+    if not _is_zero(theta_dot):
+        slope = (1.0 - w_psi) * (c01 - c00) + w_psi * (c11 - c10)
+        tangent = tangent + dw_theta * jnp.sum(slope * gains) * theta_dot
+    if not _is_zero(state_dot):
+        for k in range(2):
+            tangent = tangent + jnp.sum(_bilinear(d_state[k], i0, i1, j0, w_psi, w_theta)[0] * gains) * state_dot[k]
+    if not _is_zero(e_dot):
+        tangent = tangent + jnp.sum(_bilinear(e_dot, i0, i1, j0, w_psi, w_theta)[0] * gains)
+    if not _is_zero(gains_dot):
+        tangent = tangent + jnp.sum(bands * gains_dot)
+    return value, tangent
+
+
+selected_sphere_band_sum.defjvp(_selected_sphere_band_sum_jvp, symbolic_zeros=True)

@@ -350,7 +350,7 @@ def test_the_doppler_shifted_a_weighting_is_iec_61672s_closed_form():
 def test_reading_a_selected_sphere_differentiates_like_interpolating_the_selection():
     """selected_sphere_energy's custom derivative equals autodiff of select-then-interpolate (in
     psi, theta, mu and alpha_TPP, and in the sphere data) away from cell edges."""
-    from qsam_jax.ground._sphere_lookup import selected_sphere_energy
+    from qsam_jax.ground._sphere_lookup import selected_sphere_band_sum, selected_sphere_energy
     from qsam_jax.spheres import _select
 
     rng = np.random.default_rng(5)
@@ -377,7 +377,27 @@ def test_reading_a_selected_sphere_differentiates_like_interpolating_the_selecti
         return jnp.sum(selected_sphere_energy(energy[0], d_state[0], state, psi0, grid, psi, theta)
                        * jnp.array([1.0, 2.0, 3.0]))
 
+    def summed(spl_db, mu, alpha, psi, theta, gains):  # the band sum with its own derivative
+        table = _select.energy_table(spl_db, db.complete)
+        energy, d_state, _, _ = _select.select_energy(
+            db.mu, db.alpha_tpp, table, db.complete, db.drag_coefficient, mu[None], alpha[None],
+            method="bilinear", clamp=False,
+        )
+        return selected_sphere_band_sum(energy[0], d_state[0], jnp.stack([mu, alpha]), psi0, grid, psi, theta, gains)
+
     args = (db.spl_db, jnp.asarray(0.17), jnp.asarray(0.03), jnp.asarray(2.0), jnp.asarray(-0.7))
     assert float(custom(*args)) == pytest.approx(float(plain(*args)), rel=1e-13)
-    for got, want in zip(jax.grad(custom, argnums=range(5))(*args), jax.grad(plain, argnums=range(5))(*args)):
-        np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-300)
+    want = jax.grad(plain, argnums=range(5))(*args)
+    for got, expected in zip(jax.grad(custom, argnums=range(5))(*args), want):
+        np.testing.assert_allclose(got, expected, rtol=1e-11, atol=1e-300)
+    gains = jnp.array([1.0, 2.0, 3.0])
+    assert float(summed(*args, gains)) == pytest.approx(float(plain(*args)), rel=1e-13)
+    *got, d_gains = jax.grad(summed, argnums=range(6))(*args, gains)
+    for one, expected in zip(got, want):
+        np.testing.assert_allclose(one, expected, rtol=1e-11, atol=1e-300)
+    bands = ground.sphere_energy(
+        _select.select_energy(db.mu, db.alpha_tpp, _select.energy_table(db.spl_db, db.complete), db.complete,
+                              db.drag_coefficient, args[1][None], args[2][None], method="bilinear", clamp=False)[0][0],
+        psi0, grid, args[3], args[4],
+    )
+    np.testing.assert_allclose(d_gains, bands, rtol=1e-13)
