@@ -1,7 +1,7 @@
 """Speed of one full-resolution AH-1 radiation sphere, with and without XLA's YNN fusion.
 
 Run ``python benchmarks/bench_sphere.py`` from the repository root (about 10 minutes on 2
-vCPU; ``--repeats 1`` halves it). For each XLA setting, in its own process (XLA reads
+vCPU; ``--repeats 1 --ynn-off-only`` takes a quarter of that). For each XLA setting, in its own process (XLA reads
 `XLA_FLAGS` when JAX starts): the default, and ``XLA_FLAGS=--xla_cpu_experimental_ynn_fusion_type=``
 (YNN fusion off; see CPU-PERFORMANCE-NOTES), it times in float32:
 
@@ -9,10 +9,14 @@ vCPU; ``--repeats 1`` halves it). For each XLA setting, in its own process (XLA 
   grid: 1800 observers; 0.3 deg azimuth steps over two revolutions; 2 blades x 32 stations;
   6144 samples per observer window; 24 bands, 50 Hz to 10 kHz), AH-1 at mu = 0.165,
   alpha_TPP = 3.63 deg: the first call (compilation included) and the median of later calls;
+- the XLA compilation time in the first call (JAX's backend-compile events), and in the first
+  call at another (mu, alpha_TPP), which must be ~0 (no recompilation per sphere);
 - its two stages: the airloads (`blade_airloads`: Biot–Savart with its exact psi-derivative)
   and the acoustics (dipoles, per-observer loading noise, FFT and bands);
-- the same airloads and acoustics (on a subset of observers) in vectorised NumPy, in the same
-  process, for the ratio NumPy time / JAX time;
+- the same airloads and the same acoustics algorithm (on a subset of observers: knots on each
+  observer's sample grid relative to its distance, histogram + cumulative sum for the
+  intervals, the cubic Hermite there) in vectorised NumPy, in the same process, for the ratio
+  NumPy time / JAX time;
 
 and a 2048^2 float32 matmul as the machine's reference rate for the GFLOP/s quoted (operation
 counts per kernel are estimates, stated at the constants below).
@@ -120,9 +124,20 @@ def numpy_airloads(p, model, delta=1e-5, chunk=60):
 
 
 def numpy_band_levels(d, observers, start, duration, n_samples, sound_speed, lower, upper):
-    """Eq 2.19-2.20, three-point-slope Hermite resampling onto each observer's window, FFT, bands."""
+    """The same algorithm as `qsam_jax.source.acoustic_pressure` (eq 2.19-2.20; knots placed on the
+    observer's sample grid relative to its distance from the sphere centre; a histogram of the
+    knots' grid indices and its cumulative sum for each sample's interval; the three-point-slope
+    cubic Hermite there), then FFT and bands; float64, one source at a time over all observers."""
     n_obs = observers.shape[0]
-    times = start[:, None] + duration[:, None] * np.arange(n_samples) / n_samples
+    n_tau = d["source_time"].size
+    step = duration / n_samples
+    reference = np.linalg.norm(observers, axis=-1)
+    start_index = (d["source_time"][0] - (start - reference / sound_speed)) / step
+    ratio = (d["source_time"][-1] - d["source_time"][0]) / (n_tau - 1) / step
+    k = np.arange(n_tau)
+    target = np.arange(n_samples)
+    rows = (n_samples + 1) * np.arange(n_obs)[:, None]
+    base = n_tau * np.arange(n_obs)[:, None]
     total = np.zeros((n_obs, n_samples))
     for y, v, a, f, f_rate in zip(d["position"], d["velocity"], d["acceleration"], d["force"], d["force_rate"]):
         separation = observers[:, None, :] - y
@@ -136,20 +151,27 @@ def numpy_band_levels(d, observers, start, duration, n_samples, sound_speed, low
         mach_squared, force_mach = np.einsum("tk,tk->t", mach, mach), np.einsum("tk,tk->t", f, mach)
         near = (force_r * (1.0 - mach_squared) * amplification - force_mach) / distance
         pressure = (far + near) * amplification**2 / (4.0 * np.pi * distance)
-        knot = d["source_time"] + distance / sound_speed
-        h = np.diff(knot, axis=1)
+        delay = np.einsum("otk,otk->ot", -y[None], separation + observers[:, None, :]) / (distance + reference[:, None])
+        position = start_index[:, None] + k * ratio[:, None] + delay / (sound_speed * step[:, None])
+        index = np.ceil(position).astype(np.int64)
+        offset = index - position
+        h = np.diff(position, axis=1)
         s = np.diff(pressure, axis=1) / h
         slope = np.empty_like(pressure)
         slope[:, 1:-1] = (h[:, 1:] * s[:, :-1] + h[:, :-1] * s[:, 1:]) / (h[:, :-1] + h[:, 1:])
         slope[:, 0] = ((2.0 * h[:, 0] + h[:, 1]) * s[:, 0] - h[:, 0] * s[:, 1]) / (h[:, 0] + h[:, 1])
         slope[:, -1] = ((2.0 * h[:, -1] + h[:, -2]) * s[:, -1] - h[:, -1] * s[:, -2]) / (h[:, -1] + h[:, -2])
-        for o in range(n_obs):
-            i = np.clip(np.searchsorted(knot[o], times[o], side="right") - 1, 0, knot.shape[1] - 2)
-            t0, dt = knot[o, i], knot[o, i + 1] - knot[o, i]
-            u = (times[o] - t0) / dt
-            total[o] += (1 - u) ** 2 * ((1 + 2 * u) * pressure[o, i] + u * dt * slope[o, i]) + u**2 * (
-                (3 - 2 * u) * pressure[o, i + 1] - (1 - u) * dt * slope[o, i + 1]
-            )
+        m0, m1 = slope[:, :-1], slope[:, 1:]
+        quadratic, cubic = (3.0 * s - 2.0 * m0 - m1) / h, (m0 + m1 - 2.0 * s) / h**2
+        counts = np.bincount((np.clip(index, 0, n_samples) + rows).ravel(), minlength=n_obs * (n_samples + 1))
+        counts = counts.reshape(n_obs, n_samples + 1)[:, :-1]
+        knot = np.clip(np.cumsum(counts, axis=1) - 1, 0, n_tau - 2)
+        flat, interval = base + knot, base - np.arange(n_obs)[:, None] + knot
+        x = (target - index.ravel()[flat]) + offset.ravel()[flat]
+        p, m, c2, c3 = (c.ravel()[interval] for c in (pressure[:, :-1], m0, quadratic, cubic))
+        value = p + x * (m + x * (c2 + x * c3))
+        received = (target >= index[:, :1]) & (target < index[:, -1:])
+        total += np.where(received, value, 0.0)
     spectrum = np.fft.rfft(PA_PER_PSF * total, axis=-1)
     m = np.arange(spectrum.shape[-1])
     energy = np.where((m == 0) | (2 * m == n_samples), 1.0, 2.0) * np.abs(spectrum) ** 2 / n_samples**2
@@ -182,6 +204,11 @@ def worker(repeats: int) -> None:
         sphere_observers,
     )
 
+    compile_seconds = []  # XLA backend compilations, as JAX reports them
+    jax.monitoring.register_event_duration_secs_listener(
+        lambda event, duration, **_: compile_seconds.append(duration) if event.endswith("backend_compile_duration") else None
+    )
+
     def timed(fn):
         start = time.perf_counter()
         jax.block_until_ready(fn())
@@ -194,8 +221,14 @@ def worker(repeats: int) -> None:
 
     ac, model = qs.aircraft.load("AH-1"), BVISourceModel()
     alpha = math.radians(ALPHA_DEG)
+    before = len(compile_seconds)
     first_s, sphere_s = timed(lambda: radiation_sphere(ac, MU, alpha, model=model).spl_db)
+    compile_s = sum(compile_seconds[before:])
     sphere = radiation_sphere(ac, MU, alpha, model=model)
+    # Another state: its first call must not compile again (compile time per sphere count).
+    before = len(compile_seconds)
+    jax.block_until_ready(radiation_sphere(ac, MU + 0.02, alpha - 0.01, model=model).spl_db)
+    other_state_compile_s = sum(compile_seconds[before:])
 
     state = operating_state(ac, MU, alpha)
     psi, theta = sphere_grid(model.resolution_deg, jnp.float32)
@@ -246,8 +279,8 @@ def worker(repeats: int) -> None:
     )
     numpy_acoustics_s = median_seconds(lambda: numpy_band_levels(*numpy_args), 1)
     numpy_levels, jax_levels = numpy_band_levels(*numpy_args), np.asarray(acoustics(state, loads, subset))
-    # float32 JAX against float64 NumPy: the weakest bands (kHz, 40-80 dB down) sit on float32's
-    # rounding floor of the retarded times, so compare where the level is within 30 dB of the top.
+    # float32 JAX against float64 NumPy, where the level is within 30 dB of the top (the issue's
+    # criterion; with times relative to each observer float32 keeps the weak kHz bands too).
     strong = np.maximum(numpy_levels, jax_levels) > numpy_levels.max() - 30.0
     agreement = float(np.max(np.abs(numpy_levels - jax_levels)[strong]))
 
@@ -261,6 +294,8 @@ def worker(repeats: int) -> None:
                 "matmul_gflops": matmul_gflops,
                 "sphere_first_call_s": first_s,
                 "sphere_s": sphere_s,
+                "compile_s": compile_s,
+                "other_state_compile_s": other_state_compile_s,
                 "p_av_db": float(sphere.average_power_db),
                 "airloads_s": airloads_s,
                 "airloads_gflops": pairs * BIOT_SAVART_FLOP / airloads_s / 1e9,
@@ -279,12 +314,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=2, help="timed calls after the first (median reported)")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--ynn-off-only", action="store_true", help="time only with YNN fusion off (halves the run)")
     args = parser.parse_args()
     if args.worker:
         worker(args.repeats)
         return
     results = []
-    for flags in ("", YNN_OFF):
+    for flags in (YNN_OFF,) if args.ynn_off_only else ("", YNN_OFF):
         env = {**os.environ, "XLA_FLAGS": flags, "PYTHONPATH": REPO_ROOT}
         command = [sys.executable, os.path.abspath(__file__), "--worker", "--repeats", str(args.repeats)]
         done = subprocess.run(command, env=env, capture_output=True, text=True, check=True)
@@ -301,6 +337,11 @@ def main():
             f"{r['numpy_airloads_s'] / r['airloads_s']:>19.1f}x"
             f"{r['numpy_acoustics_subset_s'] / r['jax_acoustics_subset_s']:>20.1f}x"
         )
+    for r in results:
+        print(f"{r['xla_flags'] or '(default)'}: XLA compilation {r['compile_s']:.1f} s in the first call, "
+              f"{r['other_state_compile_s']:.2f} s in the first call at another (mu, alpha_TPP); "
+              f"acoustics on {NUMPY_OBSERVERS} observers: JAX {r['jax_acoustics_subset_s']:.2f} s, NumPy "
+              f"{r['numpy_acoustics_subset_s']:.2f} s; airloads NumPy {r['numpy_airloads_s']:.1f} s")
     r = results[0]
     print(f"P_av = {r['p_av_db']:.2f} dB; NumPy (float64) and JAX (float32) band levels within 30 dB of the "
           f"maximum, on {NUMPY_OBSERVERS} observers, agree to {r['numpy_vs_jax_max_db']:.3f} dB")

@@ -6,6 +6,13 @@ queried at the control points of an approach (one per rotor revolution), bilinea
 a resumable build (one verified file per sphere, the final netCDF file) with a sphere function
 that costs nothing, so what it shows is the overhead a real source model adds to.
 Run:  python benchmarks/bench_spheres.py [n_queries]
+
+With ``--real N``: the real thing instead, in float32 (the default precision, accurate since the
+reception times are taken relative to each observer): N full-resolution AH-1 spheres per worker
+built by `qsam_jax.spheres.build` with 1 and with 2 worker processes, the seconds per sphere of
+each, the scaling, the peak memory of a process, and the 15 x 25 database time extrapolated from
+them (a full build takes too long to run as a benchmark on a shared machine). XLA's YNN fusion
+is off in the workers (``XLA_FLAGS`` is inherited), as in the CLI.
 """
 
 from __future__ import annotations
@@ -94,5 +101,34 @@ def main(n_queries=500):
     print(f"build bookkeeping: {n} spheres of {72 * 25 * 24} levels, {build_s:.2f} s ({build_s / n * 1e3:.0f} ms each)")
 
 
+def real_build(n_per_worker: int) -> None:
+    """Time `qsam_jax.spheres.build` of real spheres with 1 and 2 workers; extrapolate to 15 x 25."""
+    os.environ.setdefault("XLA_FLAGS", "--xla_cpu_experimental_ynn_fusion_type=")
+    import resource
+
+    import numpy as np
+
+    import qsam_jax as qs
+
+    ac = qs.aircraft.load("AH-1")
+    seconds = {}
+    for workers in (1, 2):
+        n = n_per_worker * workers
+        grid = dict(mu=np.linspace(0.12, 0.20, n), alpha_tpp=np.deg2rad(np.array([3.0])))
+        with tempfile.TemporaryDirectory() as folder:
+            t0 = time.perf_counter()
+            qs.spheres.build(ac, **grid, path=os.path.join(folder, "db.nc"), workers=workers, progress=False)
+            seconds[workers] = (time.perf_counter() - t0) / n
+        print(f"build: {n} spheres with {workers} worker(s): {seconds[workers]:.1f} s per sphere "
+              f"(compilation in each worker included)", flush=True)
+    peak_gb = max(resource.getrusage(who).ru_maxrss for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)) / 2**20
+    print(f"scaling 1 -> 2 workers: {seconds[1] / seconds[2]:.2f}x; peak memory of a process {peak_gb:.2f} GB")
+    print(f"15 x 25 database, extrapolated: {375 * seconds[2] / 60:.0f} min with 2 workers "
+          f"({375 * seconds[1] / 60:.0f} min with 1)")
+
+
 if __name__ == "__main__":
-    main(*map(int, sys.argv[1:]))
+    if "--real" in sys.argv:
+        real_build(int(sys.argv[sys.argv.index("--real") + 1]))
+    else:
+        main(*map(int, sys.argv[1:]))

@@ -203,3 +203,23 @@ def test_band_levels_converge_as_the_azimuth_step_halves():
     keep = near_maximum(fine.spl_db, finer.spl_db)
     assert np.max(np.abs(np.asarray(fine.spl_db) - np.asarray(finer.spl_db))[keep]) < 0.5
     assert abs(float(fine.average_power_db) - float(finer.average_power_db)) < 0.01
+
+
+def test_average_power_and_levels_have_the_finite_difference_gradients():
+    # The whole chain (wake, airloads, Farassat 1A, resampling, FFT, bands, P_av) is differentiable
+    # in (mu, alpha_TPP): reverse mode on a very coarse sphere against central differences, float64.
+    model = BVISourceModel(
+        resolution_deg=60.0, azimuth_step_deg=2.0, span_stations=8, samples_per_revolution=2048, band_max_hz=2000.0
+    )
+
+    @jax.jit
+    def outputs(state):  # P_av, and the 1 kHz band on the advancing side 30 deg below the plane
+        sphere = radiation_sphere(AH1, state[0], state[1], model=model)
+        return jnp.stack([sphere.average_power_db, sphere.spl_db[2, 1, 13]])
+
+    state = jnp.array([MU, np.deg2rad(3.0)])
+    jacobian = jax.jacrev(outputs)(state)
+    for i, step in enumerate((1e-5, 1e-5)):
+        shift = jnp.zeros(2).at[i].set(step)
+        difference = (outputs(state + shift) - outputs(state - shift)) / (2.0 * step)
+        np.testing.assert_allclose(jacobian[:, i], difference, rtol=1e-4, atol=1e-6)
