@@ -6,7 +6,7 @@ vCPU; ``--repeats 1 --ynn-off-only`` takes a quarter of that). For each XLA sett
 (YNN fusion off; see CPU-PERFORMANCE-NOTES), it times in float32:
 
 - `qsam_jax.source.radiation_sphere` at the default `BVISourceModel` (25 R sphere on a 5 deg
-  grid: 1800 observers; 0.3 deg azimuth steps over two revolutions; 2 blades x 32 stations;
+  grid: 1800 observers; 0.3 deg azimuth steps over two revolutions; 2 blades x 64 stations;
   6144 samples per observer window; 24 bands, 50 Hz to 10 kHz), AH-1 at mu = 0.165,
   alpha_TPP = 3.63 deg: the first call (compilation included) and the median of later calls;
 - the XLA compilation time in the first call (JAX's backend-compile events), and in the first

@@ -41,9 +41,11 @@ class BVISourceModel(eqx.Module):
     - `wake_revolutions`: how much wake is kept, in revolutions of wake age. With 4, adding a
       fifth changes the induced velocity on the blade by at most 0.45 % of its range (AH-1,
       mu 0.12 to 0.21; tests/source/test_wake.py) and band levels by < 0.02 dB.
-    - `wake_step_deg`: wake-age spacing of the straight vortex segments, deg (5: halving it
-      changes P_av by 0.01 dB, bands within 30 dB of the maximum by up to 1.5 dB at 0.5 deg
-      azimuth steps, 2.6 dB at 0.25 deg; from 2.5 deg, by 0.2 dB: tests/source/test_convergence.py).
+    - `wake_step_deg`: wake-age spacing of the straight vortex segments, deg. 2.5, the
+      coarsest step that meets the 0.5 dB convergence criterion: halving it changes bands
+      within 30 dB of the maximum by 0.2 dB (tests/source/test_convergence.py), whereas halving
+      5 deg changed them by up to 1.5 dB at 0.5 deg azimuth steps and 2.6 dB at 0.25 deg (P_av
+      by 0.01 dB either way).
     - `initial_core_chords`, `core_growth_deg`: eq 2.17, r_c / c = 0.05 sqrt(1 + psi_v / 70 deg).
     - `near_wake_cut_deg`: the blade's own tip vortex younger than this is left out of its
       airloads. That part of the vortex belongs to the blade's own (steady, in the rotating
@@ -53,13 +55,13 @@ class BVISourceModel(eqx.Module):
     **Airloads** (section 2.2.1; `qsam_jax.source._airloads`):
 
     - `inboard_radius_ratio`: lift is computed over r / R in [0.6, 1] ("the outer 40 %").
-    - `span_stations`: strips of equal width there, each a compact dipole at its centre. 32
-      strips are an eighth of a chord wide, the size of the vortex cores: halving them changes
-      P_av by 0.01 dB and bands up to 2 kHz by up to 1.2 dB (AH-1, mu = 0.165, alpha_TPP = 3
-      deg), whereas 16 strips were 0.4 dB and up to 20 dB off; the loads of an oblique
-      interaction vary along the span on the scale of the core. On a 60 deg sphere with bands
-      to 2.5 kHz and 0.25 deg steps, 32 -> 64 strips changed bands within 30 dB of the maximum
-      by up to 6.3 dB; 64 -> 128 (wake 2.5 deg) by 0.2 dB (tests/source/test_convergence.py).
+    - `span_stations`: strips of equal width there, each a compact dipole at its centre. 64,
+      the coarsest count that meets the 0.5 dB convergence criterion: 64 -> 128 strips (wake
+      2.5 deg) changes bands within 30 dB of the maximum by 0.2 dB, whereas 32 -> 64 changed
+      them by up to 6.3 dB (60 deg sphere, bands to 2.5 kHz, 0.25 deg steps;
+      tests/source/test_convergence.py) and 16 strips were 0.4 dB off in P_av and up to 20 dB
+      in bands (AH-1, mu = 0.165, alpha_TPP = 3 deg). The loads of an oblique interaction
+      vary along the span on the scale of the vortex core (a sixteenth of a chord at 64).
     - `lift_curve_slope`: a = 2 pi per rad (thin aerofoil, incompressible).
     - `azimuth_step_deg`: 0.3 deg, the seed's step ("to ensure that the parallel BVI is
       adequately represented"); 360 / step must be a whole multiple of the number of blades.
@@ -83,12 +85,12 @@ class BVISourceModel(eqx.Module):
     wake_inflow: Literal["beddoes", "uniform"] = eqx.field(static=True, default="beddoes")
     beddoes_e_factor: float = eqx.field(static=True, default=0.5)
     wake_revolutions: int = eqx.field(static=True, default=4)
-    wake_step_deg: float = eqx.field(static=True, default=5.0)
+    wake_step_deg: float = eqx.field(static=True, default=2.5)
     initial_core_chords: float = eqx.field(static=True, default=0.05)
     core_growth_deg: float = eqx.field(static=True, default=70.0)
     near_wake_cut_deg: float = eqx.field(static=True, default=30.0)
     inboard_radius_ratio: float = eqx.field(static=True, default=0.6)
-    span_stations: int = eqx.field(static=True, default=32)
+    span_stations: int = eqx.field(static=True, default=64)
     lift_curve_slope: float = eqx.field(static=True, default=2.0 * math.pi)
     azimuth_step_deg: float = eqx.field(static=True, default=0.3)
     source_revolutions: int = eqx.field(static=True, default=2)

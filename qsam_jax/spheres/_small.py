@@ -35,7 +35,11 @@ SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 13.5, 13)
 # Coarser than the seed's source model (BVISourceModel defaults) to build in minutes on two
 # cores: a 10 deg sphere grid, 1 deg azimuth steps and bands to 2.5 kHz, which hold the
 # A-weighted BVI energy (its peak bands are 0.5-2 kHz for the AH-1).
+# The wake step and span stations are the unconverged 5 deg and 32 (the model's defaults,
+# 2.5 deg and 64, cost four times as much): P_av within 0.01 dB, bands up to several dB off.
 SMALL_MODEL = {
+    "wake_step_deg": 5.0,
+    "span_stations": 32,
     "resolution_deg": 10.0,
     "azimuth_step_deg": 1.0,
     "samples_per_revolution": 2048,

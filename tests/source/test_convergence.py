@@ -7,15 +7,13 @@ the AH-1 at mu = 0.165, alpha_TPP = 3 deg (near its loudest state), on a 60 deg 
 (18 observers: the levels at each are what converges, the grid only samples them), 0.5 deg
 azimuth steps and bands to 2.5 kHz.
 
-Measured (this machine, float64), halving from the finer settings tested here: wake 2.5 -> 1.25
-deg, 0.20 dB; 64 -> 128 strips, 0.22 dB; P_av by < 0.005 dB. From the `BVISourceModel`
-defaults the criterion is NOT met: wake 5 -> 2.5 deg changes bands within 30 dB of the maximum
-by 1.46 dB (2.63 dB at 0.25 deg azimuth steps) and 32 -> 64 strips by 6.3 dB (at 0.25 deg
-steps), though P_av by only 0.008 and 0.015 dB: the kHz bands of the oblique interactions,
-whose loads vary along the span on the scale of the vortex core (0.05-0.13 chord), need strips
-and wake segments finer than the defaults. Meeting the criterion at the defaults means
-wake_step_deg = 2.5 and span_stations = 64 (a follow-up for the model's defaults; the speed
-targets are set on them).
+Measured (this machine, float64), halving from the model's defaults (wake 2.5 deg, 64 strips):
+wake 2.5 -> 1.25 deg, 0.20 dB; 64 -> 128 strips, 0.22 dB; P_av by < 0.005 dB. The defaults were
+set from these checks: from the earlier 5 deg and 32 strips the criterion was NOT met (wake 5 ->
+2.5 deg changed bands within 30 dB of the maximum by 1.46 dB, 2.63 dB at 0.25 deg azimuth
+steps; 32 -> 64 strips by 6.3 dB at 0.25 deg steps; P_av by only 0.008 and 0.015 dB): the kHz
+bands of the oblique interactions, whose loads vary along the span on the scale of the vortex
+core (0.05-0.13 chord), need the finer strips and wake segments.
 """
 
 import functools
@@ -29,8 +27,6 @@ AH1 = qs.aircraft.load("AH-1")
 CONVERGED = {
     "resolution_deg": 60.0,
     "azimuth_step_deg": 0.5,
-    "wake_step_deg": 2.5,
-    "span_stations": 64,
     "samples_per_revolution": 2048,
     "band_max_hz": 2500.0,
 }
@@ -45,6 +41,11 @@ def sphere(**overrides):
 def largest_change_near_the_maximum(a, b, within_db=30.0):
     near = np.maximum(a, b) > max(a.max(), b.max()) - within_db
     return float(np.max(np.abs(a - b)[near]))
+
+
+def test_the_defaults_are_the_settings_checked_here():
+    defaults = qs.source.BVISourceModel()
+    assert (defaults.wake_step_deg, defaults.span_stations) == (2.5, 64)
 
 
 def test_halving_the_wake_segment_length_changes_bands_by_under_half_a_decibel():
