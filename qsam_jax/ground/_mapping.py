@@ -212,7 +212,7 @@ def _propagation(
 
 class _Sphere(eqx.Module):
     """An element's selected sphere (band energies) and its derivatives with respect to the
-    state (mu, alpha_TPP) it was selected at (see `selected_sphere_energy`)."""
+    state (mu, alpha_TPP) it was selected at (see `selected_sphere_band_sum`)."""
 
     energy: Float[Array, "*n n_psi n_theta n_band"]
     d_energy_d_state: Float[Array, "*n 2 n_psi n_theta n_band"]

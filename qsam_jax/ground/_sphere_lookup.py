@@ -54,60 +54,8 @@ def sphere_energy(
     return _bilinear(energy, i0, i1, j0, w_psi, w_theta)[0]
 
 
-@jax.custom_jvp
-def selected_sphere_energy(
-    energy: Float[Array, "n_psi n_theta n_band"],
-    d_energy_d_state: Float[Array, "2 n_psi n_theta n_band"],
-    state: Float[Array, "2"],
-    psi0: Float[Array, ""],
-    theta_grid: Float[Array, " n_theta"],
-    psi: Float[Array, ""],
-    theta: Float[Array, ""],
-) -> Float[Array, " n_band"]:
-    """`sphere_energy` of a sphere selected at the state (mu, alpha_TPP) = `state`, with a
-    derivative that needs no scatter.
-
-    `energy` is the selected sphere taken as constant in `state` (its tangent may only come
-    from the database's levels), and `d_energy_d_state` its derivatives with respect to mu and
-    alpha_TPP (leading axis; a trailing one made the gradient copy every gathered pair). The value is `sphere_energy(energy, ...)`; the derivative with respect to
-    `state` is the same bilinear reading of `d_energy_d_state`, with respect to (psi, theta)
-    the slopes of the bilinear cell. So reverse mode multiplies gathered values by scalars
-    instead of transposing the gathers into scatter-adds into every element's sphere, which
-    dominated the mapping's gradient. Differentiating with respect to the sphere data (the
-    `energy` tangent) still transposes to a scatter-add. First order only: the derivative
-    rule treats `d_energy_d_state` as exact, so second derivatives with respect to the state
-    (Hessians) are not supported.
-    """
-    return sphere_energy(energy, psi0, theta_grid, psi, theta)
-
-
 def _is_zero(tangent) -> bool:
     return isinstance(tangent, SymbolicZero)
-
-
-def _selected_sphere_energy_jvp(primals, tangents):
-    energy, d_state, _, psi0, theta_grid, psi, theta = primals
-    e_dot, _, state_dot, psi0_dot, grid_dot, psi_dot, theta_dot = tangents
-    if not (_is_zero(psi0_dot) and _is_zero(grid_dot)):
-        raise NotImplementedError("differentiating with respect to the sphere's (psi, theta) grid is not supported")
-    i0, i1, j0, w_psi, w_theta, dw_theta = _cell(energy.shape[0], psi0, theta_grid, psi, theta)
-    value, (c00, c01, c10, c11) = _bilinear(energy, i0, i1, j0, w_psi, w_theta)
-    tangent = jnp.zeros_like(value)
-    if not _is_zero(psi_dot):
-        slope = (energy.shape[0] / (2.0 * math.pi)) * ((1.0 - w_theta) * (c10 - c00) + w_theta * (c11 - c01))
-        tangent = tangent + slope * psi_dot
-    if not _is_zero(theta_dot):
-        slope = dw_theta * ((1.0 - w_psi) * (c01 - c00) + w_psi * (c11 - c10))
-        tangent = tangent + slope * theta_dot
-    if not _is_zero(state_dot):
-        for k in range(2):
-            tangent = tangent + _bilinear(d_state[k], i0, i1, j0, w_psi, w_theta)[0] * state_dot[k]
-    if not _is_zero(e_dot):
-        tangent = tangent + _bilinear(e_dot, i0, i1, j0, w_psi, w_theta)[0]
-    return value, tangent
-
-
-selected_sphere_energy.defjvp(_selected_sphere_energy_jvp, symbolic_zeros=True)
 
 
 @jax.custom_jvp
@@ -121,15 +69,23 @@ def selected_sphere_band_sum(
     theta: Float[Array, ""],
     gains: Float[Array, " n_band"],
 ) -> Float[Array, ""]:
-    """sum_b gains_b E_b(psi, theta): the band energies of `selected_sphere_energy`, each times its
-    propagation gain, summed.
+    """sum_b gains_b E_b(psi, theta): the band energies of a sphere selected at the state
+    (mu, alpha_TPP) = `state`, read by `sphere_energy`, each times its propagation gain, summed;
+    with a derivative that needs no scatter.
 
-    The same derivatives as `selected_sphere_energy`, but each partial derivative with respect
-    to psi, theta, mu and alpha_TPP is its own sum over the bands, formed while the value is;
-    reverse mode then multiplies scalars, where reading the bands and summing them after kept
-    every band's slopes for the transpose to reduce one input at a time.
+    `energy` is the selected sphere taken as constant in `state` (its tangent may only come
+    from the database's levels), `d_energy_d_state` its derivatives with respect to mu and
+    alpha_TPP (leading axis: a trailing one made the gradient copy every gathered pair). The
+    derivative with respect to `state` is the same bilinear reading of `d_energy_d_state`, with
+    respect to (psi, theta) the slopes of the bilinear cell, and each is one sum over the bands
+    formed with the value. So reverse mode multiplies scalars, instead of transposing the gathers
+    into scatter-adds into every element's sphere (which dominated the mapping's gradient) or
+    keeping every band's slopes for the transpose to reduce one input at a time.
+    Differentiating with respect to the sphere data (the `energy` tangent) still transposes to a
+    scatter-add. First order only: the rule takes `d_energy_d_state` as exact, so second
+    derivatives with respect to the state (Hessians) are not supported.
     """
-    return jnp.sum(selected_sphere_energy(energy, d_energy_d_state, state, psi0, theta_grid, psi, theta) * gains)
+    return jnp.sum(sphere_energy(energy, psi0, theta_grid, psi, theta) * gains)
 
 
 def _selected_sphere_band_sum_jvp(primals, tangents):

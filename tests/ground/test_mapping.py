@@ -348,9 +348,9 @@ def test_the_doppler_shifted_a_weighting_is_iec_61672s_closed_form():
 
 
 def test_reading_a_selected_sphere_differentiates_like_interpolating_the_selection():
-    """selected_sphere_energy's custom derivative equals autodiff of select-then-interpolate (in
-    psi, theta, mu and alpha_TPP, and in the sphere data) away from cell edges."""
-    from qsam_jax.ground._sphere_lookup import selected_sphere_band_sum, selected_sphere_energy
+    """selected_sphere_band_sum's custom derivative equals autodiff of select-then-interpolate (in
+    psi, theta, mu and alpha_TPP, the sphere data and the gains) away from cell edges."""
+    from qsam_jax.ground._sphere_lookup import selected_sphere_band_sum
     from qsam_jax.spheres import _select
 
     rng = np.random.default_rng(5)
@@ -367,16 +367,6 @@ def test_reading_a_selected_sphere_differentiates_like_interpolating_the_selecti
         sphere = jnp.einsum("k,k...->...", stencil.weight[0], table[stencil.mu_index[0], stencil.alpha_index[0]])
         return jnp.sum(ground.sphere_energy(sphere, psi0, grid, psi, theta) * jnp.array([1.0, 2.0, 3.0]))
 
-    def custom(spl_db, mu, alpha, psi, theta):
-        table = _select.energy_table(spl_db, db.complete)
-        energy, d_state, _, _ = _select.select_energy(
-            db.mu, db.alpha_tpp, table, db.complete, db.drag_coefficient, mu[None], alpha[None],
-            method="bilinear", clamp=False,
-        )
-        state = jnp.stack([mu, alpha])
-        return jnp.sum(selected_sphere_energy(energy[0], d_state[0], state, psi0, grid, psi, theta)
-                       * jnp.array([1.0, 2.0, 3.0]))
-
     def summed(spl_db, mu, alpha, psi, theta, gains):  # the band sum with its own derivative
         table = _select.energy_table(spl_db, db.complete)
         energy, d_state, _, _ = _select.select_energy(
@@ -386,10 +376,7 @@ def test_reading_a_selected_sphere_differentiates_like_interpolating_the_selecti
         return selected_sphere_band_sum(energy[0], d_state[0], jnp.stack([mu, alpha]), psi0, grid, psi, theta, gains)
 
     args = (db.spl_db, jnp.asarray(0.17), jnp.asarray(0.03), jnp.asarray(2.0), jnp.asarray(-0.7))
-    assert float(custom(*args)) == pytest.approx(float(plain(*args)), rel=1e-13)
     want = jax.grad(plain, argnums=range(5))(*args)
-    for got, expected in zip(jax.grad(custom, argnums=range(5))(*args), want):
-        np.testing.assert_allclose(got, expected, rtol=1e-11, atol=1e-300)
     gains = jnp.array([1.0, 2.0, 3.0])
     assert float(summed(*args, gains)) == pytest.approx(float(plain(*args)), rel=1e-13)
     *got, d_gains = jax.grad(summed, argnums=range(6))(*args, gains)
