@@ -129,7 +129,7 @@ def sel_contour_map(
     first = next(iter(cases.values()))
     fig.colorbar(filled, ax=axes.ravel().tolist(), label=f"SEL ({_unit(first)})", shrink=0.9)
     if title is not None:
-        fig.suptitle(title)
+        fig.suptitle(title, wrap=True)  # long descriptions would run off the figure
     return fig
 
 
@@ -195,7 +195,7 @@ def sla_time_histories(
     if time_range_s is not None:
         axes[-1, 0].set_xlim(*time_range_s)
     if title is not None:
-        fig.suptitle(title)
+        fig.suptitle(title, wrap=True)  # long descriptions would run off the figure
     return fig
 
 
@@ -238,7 +238,7 @@ def sel_av_contours(study, *, levels_db=None, title: str | None = None) -> Figur
     axes[0, 1].set_title("(b)")
     fig.colorbar(filled, ax=axes[0].tolist(), label=f"SEL$_{{av}}$ ({'dBA' if study.weighting == 'A' else 'dB'})")
     if title is not None:
-        fig.suptitle(title)
+        fig.suptitle(title, wrap=True)  # long descriptions would run off the figure
     return fig
 
 
