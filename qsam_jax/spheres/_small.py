@@ -36,7 +36,8 @@ SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 13.5, 13)
 # cores: a 10 deg sphere grid, 1 deg azimuth steps and bands to 2.5 kHz, which hold the
 # A-weighted BVI energy (its peak bands are 0.5-2 kHz for the AH-1).
 # The wake step and span stations are the unconverged 5 deg and 32 (the model's defaults,
-# 2.5 deg and 64, cost four times as much): P_av within 0.01 dB, bands up to several dB off.
+# 2.5 deg and 64, cost four times as much in the airloads and twice in the acoustics): P_av
+# within 0.01 dB of converged, bands up to several dB off (tests/source/test_convergence.py).
 SMALL_MODEL = {
     "wake_step_deg": 5.0,
     "span_stations": 32,
