@@ -109,6 +109,14 @@ def gamma_effective(
     return stencil, outside
 
 
+def _stencil(mu_grid, alpha_grid, mu, alpha_tpp, drag_coefficient, *, method: str, clamp: bool):
+    """The four grid spheres and weights of `method` at each query, and whether a crossing of the
+    constant-gamma_eff curve fell outside the alpha_TPP grid (never, for bilinear)."""
+    if method == "bilinear":
+        return bilinear(mu_grid, alpha_grid, mu, alpha_tpp), jnp.asarray(False)
+    return gamma_effective(mu_grid, alpha_grid, mu, alpha_tpp, drag_coefficient, clamp=clamp)
+
+
 @functools.partial(jax.jit, static_argnames=("method", "clamp"))
 def select(
     mu_grid: Float[Array, " n_mu"],
@@ -130,10 +138,7 @@ def select(
     flags after it, which gives a `ValueError` when they are concrete.
     """
     mu, alpha_tpp = jnp.broadcast_arrays(mu, alpha_tpp)
-    if method == "bilinear":
-        stencil, outside = bilinear(mu_grid, alpha_grid, mu, alpha_tpp), jnp.asarray(False)
-    else:
-        stencil, outside = gamma_effective(mu_grid, alpha_grid, mu, alpha_tpp, drag_coefficient, clamp=clamp)
+    stencil, outside = _stencil(mu_grid, alpha_grid, mu, alpha_tpp, drag_coefficient, method=method, clamp=clamp)
     present = complete[stencil.mu_index, stencil.alpha_index]
     missing = jnp.any(~present & (stencil.weight > 0))
     # A missing sphere (NaN) at a corner of zero weight, e.g. beside a query on a grid line, is
@@ -174,10 +179,7 @@ def select_energy(
     """
 
     def weights(mu, alpha_tpp):
-        if method == "bilinear":
-            stencil, outside = bilinear(mu_grid, alpha_grid, mu, alpha_tpp), jnp.asarray(False)
-        else:
-            stencil, outside = gamma_effective(mu_grid, alpha_grid, mu, alpha_tpp, drag_coefficient, clamp=clamp)
+        stencil, outside = _stencil(mu_grid, alpha_grid, mu, alpha_tpp, drag_coefficient, method=method, clamp=clamp)
         return stencil.weight, (stencil, outside)
 
     mu, alpha_tpp = jax.lax.stop_gradient((mu, alpha_tpp))
