@@ -25,18 +25,11 @@ import os
 import time
 
 from bench_trim import numpy_initial_guess, numpy_residuals
+from _timing import median_time
 
 G = 32.2
 MANEUVERS = ("slow-deceleration", "gamma-effective")
 
-
-def median_time(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return sorted(times)[len(times) // 2]
 
 
 def timed(fn):

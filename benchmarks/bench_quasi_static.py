@@ -11,6 +11,8 @@ import os
 import sys
 import time
 
+from _timing import median_time
+
 
 def numpy_quasi_static(v, gamma, accel, radius, omega, weight, f, rho=0.002378, k=0.6, g=32.2):
     import numpy as np
@@ -37,14 +39,6 @@ def numpy_quasi_static(v, gamma, accel, radius, omega, weight, f, rho=0.002378, 
     lam_eff = -k * v_i + normal
     return alpha, v / (omega * radius), lam / (omega * radius), np.arctan2(lam_eff, edge)
 
-
-def median_time(fn, repeats=7):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return sorted(times)[len(times) // 2]
 
 
 def main(n=100_000):

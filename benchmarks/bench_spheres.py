@@ -23,14 +23,8 @@ import tempfile
 import time
 import types
 
+from _timing import median_time
 
-def median_time(fn, repeats=7):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return sorted(times)[len(times) // 2]
 
 
 def numpy_select(mu_grid, alpha_grid, spl, mu, alpha):

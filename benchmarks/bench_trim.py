@@ -13,6 +13,8 @@ from __future__ import annotations
 import os
 import time
 
+from _timing import median_time
+
 RHO = 0.002378
 
 
@@ -81,14 +83,6 @@ def numpy_initial_guess(v, gamma, ac, p):
     theta = 6.0 * c_w / (ac["solidity"] * p["lift_curve_slope"]) + 1.5 * np.sqrt(0.5 * c_w)
     return [alpha, np.hypot(x, z), theta, (v * np.sin(alpha) - v_i) / tip, 0.0]
 
-
-def median_time(fn, repeats=7):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return sorted(times)[len(times) // 2]
 
 
 def main():

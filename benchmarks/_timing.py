@@ -1,0 +1,14 @@
+"""Timing shared by the benchmark scripts (run as ``python benchmarks/bench_*.py``, which puts
+this folder on the import path)."""
+
+import time
+
+
+def median_time(fn, repeats=7):
+    """The median wall time of `repeats` calls of `fn` (the upper middle one for even counts), s."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return sorted(times)[len(times) // 2]
