@@ -150,10 +150,12 @@ def test_ah1_most_intense_bvi_between_alpha_1_63_and_5_63_deg():
     # Ours (COARSE, 25 R): P_av 87.4 dB in level flight, 101.1 at 1.63, 106.3 at 3.63 (the
     # peak, vertex at 3.62 deg), 103.2 at 4.63, 98.0 at 5.63, 88.8 at 7.63 deg: 18.9 dB above
     # level flight (the default 5 deg sphere: 106.5 dB at 3.6 deg, 19 dB above).
+    # The seed gives no dB for the rise, so the test asserts its statement: every state in
+    # +1.63..+5.63 deg is louder than level flight and than the -9 deg descent (7.63 deg).
     p_av = [sphere("AH-1", AH1_MU, a)[0] for a in AH1_ALPHA_DEG]
     assert 1.63 <= vertex(AH1_ALPHA_DEG, p_av) <= 5.63
-    assert max(p_av) - p_av[0] == pytest.approx(19.0, abs=3.0)
-    assert max(p_av) > p_av[-1] + 10.0
+    most_intense = min(p_av[1:-1])
+    assert p_av[0] < most_intense and p_av[-1] < most_intense
 
 
 def test_ah1_peak_moves_from_ahead_to_the_advancing_side_as_alpha_rises():
