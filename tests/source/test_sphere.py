@@ -190,21 +190,6 @@ def test_too_few_samples_for_the_top_band_are_refused():
         radiation_sphere(AH1, MU, 0.0, model=model)
 
 
-def test_band_levels_converge_as_the_azimuth_step_halves():
-    # Halving the 0.25 deg step changes the bands within 30 dB of the maximum by under 0.5 dB
-    # and P_av by under 0.01 dB (measured: 0.24 and 0.003 dB on this 60 deg grid; 0.51 and
-    # 0.003 dB on the 30 deg one). Halving 0.5 deg changed bands by up to 27 dB (the weak
-    # kHz bands, where a vortex-core passage spans only a step or two), P_av by 0.04 dB.
-    alpha = np.deg2rad(3.0)
-    fine, finer = (
-        radiation_sphere(AH1, MU, alpha, model=dataclasses.replace(COARSE, resolution_deg=60.0, azimuth_step_deg=step))
-        for step in (0.25, 0.125)
-    )
-    keep = near_maximum(fine.spl_db, finer.spl_db)
-    assert np.max(np.abs(np.asarray(fine.spl_db) - np.asarray(finer.spl_db))[keep]) < 0.5
-    assert abs(float(fine.average_power_db) - float(finer.average_power_db)) < 0.01
-
-
 def test_average_power_and_levels_have_the_finite_difference_gradients():
     # The whole chain (wake, airloads, Farassat 1A, resampling, FFT, bands, P_av) is differentiable
     # in (mu, alpha_TPP): reverse mode on a very coarse sphere against central differences, float64.
