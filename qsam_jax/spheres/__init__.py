@@ -27,17 +27,20 @@ little-endian bytes and the metadata (`qsam_jax.spheres._checksum`), checked by 
 """
 
 from ._build import BuildStatus, build, build_status, default_sphere_fn
-from ._database import SCHEMA_VERSION, SphereDatabase, load
+from ._parts import BuildLockedError
+from ._database import GRID_AXES, SCHEMA_VERSION, SphereDatabase, load
 from ._power import average_power_db, cell_area_weights
 from ._select import METHODS
 from ._small import SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small_database, small_database_path
 
 __all__ = [
+    "GRID_AXES",
     "METHODS",
     "SMALL_ALPHA_TPP_DEG",
     "SMALL_MODEL",
     "SMALL_MU",
     "SCHEMA_VERSION",
+    "BuildLockedError",
     "BuildStatus",
     "SphereDatabase",
     "average_power_db",

@@ -1,11 +1,12 @@
 """Batch generation of a sphere database (Appendix C, "Aero-Acoustic module"): resumable and parallel.
 
-A build computes one sphere per (mu, alpha_TPP) grid point with a sphere function, here, in
-spawned local processes or on a Dask cluster, and saves each sphere as it arrives in the
-database's parts folder (`_parts`). An interrupted build -- Ctrl-C, a failing sphere, a killed
-worker or a killed process -- keeps what it saved; called again, it verifies and skips those
-spheres and computes the rest. When every sphere is there it writes the database file
-atomically and removes the folder.
+A build computes one sphere per grid point -- (mu, alpha_TPP), and C_T and M_H where it is given
+grids of them -- with a sphere function, here, in spawned local processes or on a Dask cluster,
+and saves each sphere as it arrives in the database's parts folder (`_parts`), which it holds
+the lock of: a second build of the same database is refused while one runs. An interrupted
+build -- Ctrl-C, a failing sphere, a killed worker or a killed process -- keeps what it saved;
+called again, it verifies and skips those spheres and computes the rest. When every sphere is
+there it writes the database file atomically and removes the folder.
 
 The sphere function is called once per grid point (it is vectorised over its own observers and
 sources), in the builder's float precision, so every sphere's values are the same whichever
@@ -36,9 +37,10 @@ from tqdm.auto import tqdm
 from .. import __version__
 from ..aircraft import Rotorcraft
 from . import _checks, _parts
-from ._database import SCHEMA_VERSION, SphereDatabase, aircraft_metadata, load, model_to_json
+from ._database import OPTIONAL_AXES, SphereDatabase, aircraft_metadata, load, model_to_json, schema_version_of
 
 SphereFunction = Callable[..., Any]  # (aircraft, mu, alpha_tpp, **kwargs) -> object with the SPHERE_ARRAYS
+Point = tuple[_parts.Index, float, float, dict[str, float]]  # grid index, mu, alpha_tpp, C_T / M_H keywords
 
 
 def default_sphere_fn() -> SphereFunction:
@@ -60,7 +62,7 @@ class _Task(NamedTuple):
 
     sphere_fn: SphereFunction
     aircraft: Rotorcraft  # with NumPy leaves, so that unpickling keeps their dtype
-    points: tuple[tuple[_parts.Index, float, float], ...]  # (grid index, mu, alpha_tpp)
+    points: tuple[Point, ...]
     sphere_kwargs: dict[str, Any]
     x64: bool
 
@@ -74,8 +76,8 @@ def _compute(task: _Task) -> list[tuple[_parts.Index, dict[str, np.ndarray]]]:
     with jax.enable_x64(task.x64):
         aircraft = jax.tree.map(jnp.asarray, task.aircraft)
         return [
-            (index, _sphere_arrays(task.sphere_fn(aircraft, mu, alpha_tpp, **task.sphere_kwargs)))
-            for index, mu, alpha_tpp in task.points
+            (index, _sphere_arrays(task.sphere_fn(aircraft, mu, alpha_tpp, **task.sphere_kwargs, **rotor)))
+            for index, mu, alpha_tpp, rotor in task.points
         ]
 
 
@@ -113,7 +115,10 @@ def _check_sphere(sphere: dict[str, np.ndarray], reference: dict[str, np.ndarray
 
 
 def _where(manifest: dict, index: _parts.Index) -> str:
-    return f"mu = {manifest['mu'][index[0]]!r}, alpha_tpp = {manifest['alpha_tpp'][index[1]]!r} rad"
+    return ", ".join(
+        f"{name} = {manifest[name][i]!r}" + (" rad" if name == "alpha_tpp" else "")
+        for name, i in zip(_parts.grid_axes(manifest), index, strict=True)
+    )
 
 
 @contextlib.contextmanager
@@ -142,12 +147,15 @@ def _computed(executor: Executor | None, tasks: Sequence[_Task]) -> Iterator[lis
     return (future.result() for future in as_completed([executor.submit(_compute, task) for task in tasks]))
 
 
-def _manifest(mu, alpha_tpp, aircraft_name: str, aircraft_json: str, model_json: str) -> dict:
-    """What a build makes: the grid (float64, as JSON keeps it exactly), aircraft, model and file schema."""
+def _manifest(axes: dict[str, np.ndarray], aircraft_name: str, aircraft_json: str, model_json: str) -> dict:
+    """What a build makes: the grid's axes (float64, as JSON keeps it exactly), aircraft, model and file schema.
+
+    A (mu, alpha_TPP) build's manifest is the one of the versions before C_T and M_H axes, so
+    their unfinished builds resume.
+    """
     return {
-        "schema_version": SCHEMA_VERSION,
-        "mu": np.asarray(mu, dtype=np.float64).tolist(),
-        "alpha_tpp": np.asarray(alpha_tpp, dtype=np.float64).tolist(),
+        "schema_version": schema_version_of(tuple(name for name in axes if name in OPTIONAL_AXES)),
+        **{name: np.asarray(values, dtype=np.float64).tolist() for name, values in axes.items()},
         "aircraft_name": aircraft_name,
         "aircraft_json": aircraft_json,
         "model_json": model_json,
@@ -156,9 +164,10 @@ def _manifest(mu, alpha_tpp, aircraft_name: str, aircraft_json: str, model_json:
 
 def _is_same_build(db: SphereDatabase, manifest: dict) -> bool:
     """Whether the finished database `db` is the one `manifest` describes (grid compared in db's dtype)."""
-    same_grid = all(
+    axes = _parts.grid_axes(manifest)
+    same_grid = db.axes == axes and all(
         np.array_equal(np.asarray(getattr(db, name)), np.asarray(manifest[name], dtype=getattr(db, name).dtype))
-        for name in ("mu", "alpha_tpp")
+        for name in axes
     )
     metadata = ("schema_version", "aircraft_name", "aircraft_json", "model_json")
     return same_grid and all(getattr(db, name) == manifest[name] for name in metadata)
@@ -167,16 +176,17 @@ def _is_same_build(db: SphereDatabase, manifest: dict) -> bool:
 def _assemble(folder: pathlib.Path, manifest: dict, aircraft: Rotorcraft, model: dict) -> SphereDatabase:
     """The database of the folder's spheres, every one verified again and laid out alike."""
     spheres = _parts.completed(folder, manifest)
-    grid = (len(manifest["mu"]), len(manifest["alpha_tpp"]))
+    grid = _parts.grid_shape(manifest)
     if len(spheres) != math.prod(grid):
         raise RuntimeError(f"{folder} lost spheres while the build was running; run the build again to redo them")
-    first = spheres[(0, 0)]
+    first = spheres[(0,) * len(grid)]
     for index, sphere in spheres.items():
         _check_sphere(sphere, first, _where(manifest, index))
     spl_db = np.stack([spheres[index]["spl_db"] for index in np.ndindex(grid)])
     # C_T and M_H given to the sphere function (radiation_sphere's keywords) are what the
-    # spheres hold; without them, the aircraft's (T = W, eq 5.1).
+    # spheres hold: a grid axis, or one value; without them, the aircraft's (T = W, eq 5.1).
     sphere_kwargs = model["sphere_kwargs"]
+    rotor = {name: np.asarray(manifest[name]) if name in manifest else sphere_kwargs.get(name) for name in OPTIONAL_AXES}
     return SphereDatabase.from_arrays(
         mu=np.asarray(manifest["mu"]),
         alpha_tpp=np.asarray(manifest["alpha_tpp"]),
@@ -187,9 +197,27 @@ def _assemble(folder: pathlib.Path, manifest: dict, aircraft: Rotorcraft, model:
         radius_ft=first["radius_ft"],
         aircraft=aircraft,
         model=model,
-        thrust_coefficient=sphere_kwargs.get("thrust_coefficient"),
-        hover_tip_mach=sphere_kwargs.get("hover_tip_mach"),
+        **rotor,
     )
+
+
+def _rotor_grid(name: str, values) -> np.ndarray | float | None:
+    """`build`'s C_T or M_H: None, one value (a float) or a grid axis of two or more (float64)."""
+    if values is None:
+        return None
+    values = np.asarray(values, dtype=np.float64)
+    if values.ndim > 1:
+        raise ValueError(f"{name} must be a number or a 1-D grid, got shape {values.shape}")
+    values = values.reshape(-1)
+    _checks.rotor_axis(name, values)  # refuses NaN, values out of range and a grid not ascending
+    return float(values[0]) if values.size == 1 else values
+
+
+def _finished(path: pathlib.Path, manifest: dict) -> SphereDatabase:
+    existing = load(path)
+    if not _is_same_build(existing, manifest):
+        raise ValueError(f"{path} already holds a different sphere database; remove it or build to another path")
+    return existing
 
 
 def build(
@@ -198,6 +226,8 @@ def build(
     mu: Float[ArrayLike, " n_mu"],
     alpha_tpp: Float[ArrayLike, " n_alpha"],
     path: str | os.PathLike[str],
+    thrust_coefficient: float | Float[ArrayLike, " n_ct"] | None = None,
+    hover_tip_mach: float | Float[ArrayLike, " n_mh"] | None = None,
     sphere_fn: SphereFunction | None = None,
     workers: int = 1,
     scheduler: str | None = None,
@@ -205,11 +235,15 @@ def build(
     chunk: int | None = None,
     **sphere_kwargs,
 ) -> SphereDatabase:
-    """Compute the spheres of every (mu, alpha_tpp) grid point and write the database to `path` (netCDF).
+    """Compute the spheres of every grid point and write the database to `path` (netCDF).
 
     **Arguments:**
 
     - `ac`: the helicopter; `mu`, `alpha_tpp` (rad): the grid, each strictly ascending.
+    - `thrust_coefficient`, `hover_tip_mach`: C_T and M_H of the spheres, passed to `sphere_fn`
+      under these names: None (the sphere function's default, the aircraft's), one value, or a
+      strictly ascending grid (C_T > 0, 0 < M_H < 1) that becomes an axis of the database
+      (`SphereDatabase.axes`). A grid of one value is that value.
     - `path`: the database file. While the build runs, its spheres are saved one file each in
       the folder ``<path>.parts`` (see `build_status`); the file is written, atomically, when all
       are done, and the folder removed.
@@ -223,21 +257,35 @@ def build(
     - `progress`: show a progress bar with ETA (tqdm); `chunk`: grid points per task sent to a
       worker (default 1; more spares task overhead for cheap spheres).
     - `sphere_kwargs`: JSON-serialisable parameters for `sphere_fn`; with its name, the float
-      precision and the library version they are the database's `model_json`.
+      precision and the library version they are the database's `model_json` (so is a single
+      C_T or M_H, as one of them; grids are the database's axes).
 
     **Resuming:** calling `build` again with the same arguments resumes an interrupted build:
     saved spheres that verify are kept, anything damaged or half-written is computed again.
     The result is identical (same `checksum`) to an uninterrupted build. A finished database at
     `path` made with the same arguments is loaded and returned.
 
+    **One at a time:** a build holds the lock of its parts folder (``<path>.parts/build.lock``,
+    recording its pid and host) while it writes there; a second build of the same `path` is
+    refused while the first runs. A lock left by a killed build on this host is taken over.
+
     **Raises:** `ValueError` for a bad grid or option, a parts folder or file at `path` that
     belongs to a different database, or a sphere with non-finite levels or a layout unlike the
-    others; `NotImplementedError` if `sphere_fn` is None and the source model is not available;
-    whatever `sphere_fn` raises (with a note saying where the saved spheres are).
+    others; `BuildLockedError` (a `FileExistsError`) while another build holds the folder's lock,
+    naming the lock file, its holder and how to clear a stale lock; `NotImplementedError` if
+    `sphere_fn` is None and the source model is not available; whatever `sphere_fn` raises (with
+    a note saying where the saved spheres are).
     """
     path = pathlib.Path(path)
-    _checks.advance_ratio(np.asarray(mu, dtype=np.float64))
-    _checks.tip_path_plane_angle(np.asarray(alpha_tpp, dtype=np.float64))
+    axes = {"mu": np.asarray(mu, dtype=np.float64), "alpha_tpp": np.asarray(alpha_tpp, dtype=np.float64)}
+    _checks.advance_ratio(axes["mu"])
+    _checks.tip_path_plane_angle(axes["alpha_tpp"])
+    for name, values in (("thrust_coefficient", thrust_coefficient), ("hover_tip_mach", hover_tip_mach)):
+        values = _rotor_grid(name, values)
+        if isinstance(values, float):  # one value: a keyword of every sphere, as the others are
+            sphere_kwargs[name] = values
+        elif values is not None:
+            axes[name] = values
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers = {workers!r} must be a positive integer")
     if scheduler is not None and workers != 1:
@@ -254,25 +302,47 @@ def build(
         "qsam_jax_version": __version__,
     }
     aircraft_name, aircraft_json, *_ = aircraft_metadata(ac)
-    manifest = _manifest(mu, alpha_tpp, aircraft_name, aircraft_json, model_to_json(model))
+    manifest = _manifest(axes, aircraft_name, aircraft_json, model_to_json(model))
     folder = _parts.folder_of(path)
 
     if path.exists():
-        existing = load(path)
-        if not _is_same_build(existing, manifest):
-            raise ValueError(f"{path} already holds a different sphere database; remove it or build to another path")
-        shutil.rmtree(folder, ignore_errors=True)  # left if the last build stopped right after writing the file
+        existing = _finished(path, manifest)
+        if folder.is_dir():  # left if the last build stopped right after writing the file
+            with contextlib.suppress(_parts.BuildLockedError), _parts.locked(folder):  # held: its build removes it
+                shutil.rmtree(folder)
         return existing
 
+    folder.mkdir(parents=True, exist_ok=True)
+    with _parts.locked(folder):
+        if path.exists():  # another build finished it since the check above
+            existing = _finished(path, manifest)
+            shutil.rmtree(folder)
+            return existing
+        db = _build_locked(path, folder, manifest, ac, model, sphere_fn, workers, scheduler, progress, chunk, x64)
+        shutil.rmtree(folder)  # the lock's file with it: the lock is released just after
+    return db
+
+
+def _build_locked(path, folder, manifest, ac, model, sphere_fn, workers, scheduler, progress, chunk, x64):
+    """`build`'s work, holding the lock of `folder`: compute the missing spheres, then write the database."""
     _parts.open_folder(folder, manifest)
     done = _parts.completed(folder, manifest)
-    grid = (len(manifest["mu"]), len(manifest["alpha_tpp"]))
+    grid = _parts.grid_shape(manifest)
+    axes = _parts.grid_axes(manifest)
     todo = [index for index in np.ndindex(grid) if index not in done]
     portable_ac = jax.tree.map(np.asarray, ac)
     step = chunk or 1
-    points = [(index, manifest["mu"][index[0]], manifest["alpha_tpp"][index[1]]) for index in todo]
+    points = [
+        (
+            index,
+            manifest["mu"][index[0]],
+            manifest["alpha_tpp"][index[1]],
+            {name: manifest[name][i] for name, i in zip(axes[2:], index[2:], strict=True)},
+        )
+        for index in todo
+    ]
     tasks = [
-        _Task(sphere_fn, portable_ac, tuple(points[i : i + step]), sphere_kwargs, x64)
+        _Task(sphere_fn, portable_ac, tuple(points[i : i + step]), model["sphere_kwargs"], x64)
         for i in range(0, len(points), step)
     ]
     reference = next(iter(done.values()), None)
@@ -290,7 +360,6 @@ def build(
             raise
     db = _assemble(folder, manifest, ac, model)
     db.save(path)
-    shutil.rmtree(folder)
     return db
 
 
@@ -301,11 +370,13 @@ class BuildStatus:
     folder: pathlib.Path
     mu: np.ndarray
     alpha_tpp: np.ndarray
-    complete: np.ndarray  # (n_mu, n_alpha) bool: saved and verified
+    complete: np.ndarray  # (n_mu, n_alpha[, n_ct][, n_mh]) bool: saved and verified
     aircraft_name: str
     aircraft_json: str
     model_json: str
     schema_version: int
+    thrust_coefficient: np.ndarray | None = None  # the C_T axis, if the grid has one
+    hover_tip_mach: np.ndarray | None = None  # the M_H axis, if the grid has one
 
 
 def build_status(path: str | os.PathLike[str]) -> BuildStatus:
@@ -315,7 +386,7 @@ def build_status(path: str | os.PathLike[str]) -> BuildStatus:
     """
     folder = _parts.folder_of(pathlib.Path(path))
     manifest = _parts.read_manifest(folder)
-    complete = np.zeros((len(manifest["mu"]), len(manifest["alpha_tpp"])), dtype=bool)
+    complete = np.zeros(_parts.grid_shape(manifest), dtype=bool)
     for index in _parts.completed(folder, manifest):
         complete[index] = True
     return BuildStatus(
@@ -327,4 +398,5 @@ def build_status(path: str | os.PathLike[str]) -> BuildStatus:
         aircraft_json=manifest["aircraft_json"],
         model_json=manifest["model_json"],
         schema_version=manifest["schema_version"],
+        **{name: np.asarray(manifest[name]) for name in OPTIONAL_AXES if name in manifest},
     )

@@ -81,3 +81,15 @@ def elevation(theta: ArrayLike) -> Float[Array, " n_theta"]:
     if theta.shape[0] < 2:
         raise ValueError("theta needs at least two elevations (the cells' areas need an extent)")
     return theta
+
+
+def rotor_axis(name: str, values: ArrayLike) -> Float[Array, "*n"]:
+    """A database's C_T or M_H (`name` "thrust_coefficient" or "hover_tip_mach"): a scalar (any value;
+    NaN when unknown), or a grid axis, strictly ascending, C_T > 0 and 0 < M_H < 1."""
+    values = jnp.asarray(values)
+    if values.ndim == 0:
+        return values
+    if values.ndim != 1:
+        raise ValueError(f"{name} must be a scalar or a 1-D grid axis, got shape {values.shape}")
+    upper = 1.0 if name == "hover_tip_mach" else None
+    return axis(name, values, lower=0.0, upper=upper, lower_inclusive=False, upper_inclusive=False)

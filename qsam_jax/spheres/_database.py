@@ -18,15 +18,26 @@ from jaxtyping import Array, ArrayLike, Bool, Float
 
 from .. import __version__, performance, units
 from .._io import atomic_path
-from .._validation import check_choice, check_finite, check_range, refuse_if
+from .._validation import _describe, check_choice, check_finite, check_range, is_concrete, refuse_if
 from ..aircraft import Rotorcraft
 from . import _checks, _power, _select
 from ._checksum import content_checksum
 
-SCHEMA_VERSION = 1
+# The newest file layout this version writes and reads. 1: spheres over a (mu, alpha_TPP) grid,
+# C_T and M_H scalars (every file before the optional axes); 2: also a C_T and/or M_H axis. A
+# database is written with the oldest version that describes it, so a (mu, alpha_TPP) one is the
+# same file, checksum included, as before, and older readers refuse files with those axes.
+SCHEMA_VERSION = 2
+
+# The axes of the grid of spheres, in the order of spl_db's leading dimensions; the last two only
+# when the database varies over them (each is then a 1-D coordinate of two or more values).
+GRID_AXES = ("mu", "alpha_tpp", "thrust_coefficient", "hover_tip_mach")
+OPTIONAL_AXES = GRID_AXES[2:]
+SYMBOLS = {"mu": "mu", "alpha_tpp": "alpha_TPP", "thrust_coefficient": "C_T", "hover_tip_mach": "M_H"}
 
 # Every array of a database, as it is named in the Module and in its file: (dimensions, units,
-# long name). Scalars with no dimensions are scalar coordinates of the file (CF), except k_d.
+# long name), the dimensions of a database without C_T or M_H axes (`field_dims` adds them).
+# Scalars with no dimensions are scalar coordinates of the file (CF), except k_d.
 FIELDS: dict[str, tuple[tuple[str, ...], str, str]] = {
     "mu": (("mu",), "1", "advance ratio mu = V / (Omega R)"),
     "alpha_tpp": (("alpha_tpp",), "rad", "tip-path-plane angle alpha_TPP, positive nose up (eq 5.1)"),
@@ -46,10 +57,29 @@ FIELDS: dict[str, tuple[tuple[str, ...], str, str]] = {
 }
 DATA_VARIABLES = ("spl_db", "complete", "drag_coefficient")  # the others are (scalar) coordinates
 METADATA = ("aircraft_name", "aircraft_json", "model_json", "schema_version")  # global attributes
+AXIS_LONG_NAMES = {
+    "thrust_coefficient": "thrust coefficient C_T = T / (rho A (Omega R)^2) of the spheres (a grid axis)",
+    "hover_tip_mach": "hover tip Mach number M_H = Omega R / a0 of the spheres (a grid axis)",
+}
+
+
+def field_dims(name: str, optional_axes: tuple[str, ...]) -> tuple[str, ...]:
+    """The dimensions of the array `name` of a database whose grid has the `optional_axes` too."""
+    if name in OPTIONAL_AXES:
+        return (name,) if name in optional_axes else ()
+    dims = FIELDS[name][0]
+    if name in ("spl_db", "complete"):
+        return (*dims[:2], *optional_axes, *dims[2:])
+    return dims
+
+
+def schema_version_of(optional_axes: tuple[str, ...]) -> int:
+    """The oldest file layout that describes a database with the `optional_axes` (see SCHEMA_VERSION)."""
+    return 2 if optional_axes else 1
 
 
 class SphereDatabase(eqx.Module):
-    """Radiation spheres over a rectangular (mu, alpha_TPP) grid: Q-SAM's acoustic database (section 5.1.2).
+    """Radiation spheres over a rectangular grid of (mu, alpha_TPP[, C_T][, M_H]): Q-SAM's acoustic database (section 5.1.2).
 
     Each sphere (section 2.2.2, Fig. 2.5, 2.6) holds one-third-octave band levels `spl_db` in dB
     re 20 uPa at the points (psi, theta) of a sphere of radius `radius_ft` fixed to the medium and
@@ -57,16 +87,20 @@ class SphereDatabase(eqx.Module):
     positive in the rotor's direction of rotation; theta strictly ascending within [-pi/2, pi/6],
     negative below the tip-path plane. `mu` and `alpha_tpp` (rad) are strictly ascending.
 
-    C_T and M_H are held constant over the database, as Q-SAM assumes (section 5.1.1), and stored
-    as scalar coordinates `thrust_coefficient` and `hover_tip_mach`; they are not interpolation
-    axes (databases over C_T or M_H would add grid axes, not needed yet). `drag_coefficient` k_d
+    Q-SAM holds C_T and M_H constant over a database (section 5.1.1): `thrust_coefficient` and
+    `hover_tip_mach` are then scalars (NaN when unknown). Either may instead be a grid axis, a
+    strictly ascending 1-D coordinate of two or more values; `axes` lists the grid's axes in the
+    order of `spl_db`'s leading dimensions (mu, alpha_tpp, then C_T, then M_H where present),
+    and `at` takes a database's slice at one C_T or M_H. An axis of one value is stored as the
+    scalar, so such a database is exactly one made at that value. `drag_coefficient` k_d
     places the constant-gamma_eff curves alpha_TPP = -k_d mu^2 - gamma_eff (eq 5.1) for
-    `select(method="gamma-effective")`. All three are NaN when unknown (no aircraft given).
+    `select(method="gamma-effective")`; NaN when unknown (no aircraft given).
 
     `complete` marks the spheres present; a partial database (an unfinished build) has NaN
     levels elsewhere, and selection refuses to use them. Metadata: `aircraft_json` (the
     `Rotorcraft`'s values and their sources), `model_json` (the parameters of the model that made
-    the spheres), `schema_version` of the file layout; `checksum` is a digest of it all.
+    the spheres), `schema_version` of the file layout (1 without C_T or M_H axes, 2 with them);
+    `checksum` is a digest of it all.
 
     Make one with `from_arrays`, `build` or `load`; the fields are JAX arrays (differentiate
     `select` with respect to `spl_db`) and static strings.
@@ -77,12 +111,12 @@ class SphereDatabase(eqx.Module):
     psi: Float[Array, " n_psi"]
     theta: Float[Array, " n_theta"]
     band_hz: Float[Array, " n_band"]
-    spl_db: Float[Array, "n_mu n_alpha n_psi n_theta n_band"]
-    complete: Bool[Array, "n_mu n_alpha"]
+    spl_db: Float[Array, "n_mu n_alpha *n_ct_n_mh n_psi n_theta n_band"]
+    complete: Bool[Array, "n_mu n_alpha *n_ct_n_mh"]
     radius_ft: Float[Array, ""]
     drag_coefficient: Float[Array, ""]
-    thrust_coefficient: Float[Array, ""]
-    hover_tip_mach: Float[Array, ""]
+    thrust_coefficient: Float[Array, ""] | Float[Array, " n_ct"]
+    hover_tip_mach: Float[Array, ""] | Float[Array, " n_mh"]
     aircraft_name: str = eqx.field(static=True)
     aircraft_json: str = eqx.field(static=True)
     model_json: str = eqx.field(static=True)
@@ -97,14 +131,14 @@ class SphereDatabase(eqx.Module):
         psi: Float[ArrayLike, " n_psi"],
         theta: Float[ArrayLike, " n_theta"],
         band_hz: Float[ArrayLike, " n_band"],
-        spl_db: Float[ArrayLike, "n_mu n_alpha n_psi n_theta n_band"],
+        spl_db: Float[ArrayLike, "n_mu n_alpha *n_ct_n_mh n_psi n_theta n_band"],
         radius_ft: Float[ArrayLike, ""],
         aircraft: Rotorcraft | None = None,
         model: Mapping | None = None,
-        complete: Bool[ArrayLike, "n_mu n_alpha"] | None = None,
+        complete: Bool[ArrayLike, "n_mu n_alpha *n_ct_n_mh"] | None = None,
         drag_coefficient: float | None = None,
-        thrust_coefficient: float | None = None,
-        hover_tip_mach: float | None = None,
+        thrust_coefficient: float | Float[ArrayLike, " n_ct"] | None = None,
+        hover_tip_mach: float | Float[ArrayLike, " n_mh"] | None = None,
     ) -> SphereDatabase:
         """A database of measured, third-party or predicted spheres (the RNM-style use of Q-SAM).
 
@@ -114,14 +148,19 @@ class SphereDatabase(eqx.Module):
         parameters of the model or measurement; `complete`, which spheres `spl_db` holds
         (default all; the levels of the others are ignored).
 
+        `thrust_coefficient` and `hover_tip_mach` are each a scalar, every sphere's value, or a
+        1-D grid axis (strictly ascending; C_T > 0, 0 < M_H < 1): `spl_db` and `complete` then
+        have its dimension after alpha_tpp, C_T's before M_H's. An axis of length 1 is kept as
+        its scalar (its dimension dropped).
+
         The arrays keep their common float dtype (float32 inputs make a float32 database).
         Coordinates must be concrete; `spl_db` may be traced, so gradients can flow from
         selection back through this constructor.
 
         **Raises:** `ValueError` naming the argument for a wrong shape, a coordinate that is not
         strictly ascending or is out of range (psi in [0, 2 pi) and uniform, theta within
-        [-pi/2, pi/6], band_hz > 0, mu >= 0, |alpha_tpp| < pi/2), radius_ft <= 0, or a level
-        that is not finite where `complete`.
+        [-pi/2, pi/6], band_hz > 0, mu >= 0, |alpha_tpp| < pi/2, the C_T and M_H axes as above),
+        radius_ft <= 0, or a level that is not finite where `complete`.
         """
         dtype = _common_float_dtype(mu, alpha_tpp, psi, theta, band_hz, spl_db, radius_ft)
         name, aircraft_json, aircraft_k_d, aircraft_c_t, aircraft_m_h = aircraft_metadata(aircraft)
@@ -140,7 +179,6 @@ class SphereDatabase(eqx.Module):
             aircraft_name=name,
             aircraft_json=aircraft_json,
             model_json=model_to_json(model),
-            schema_version=SCHEMA_VERSION,
         )
 
     @classmethod
@@ -150,17 +188,27 @@ class SphereDatabase(eqx.Module):
         alpha_tpp = _checks.tip_path_plane_angle(fields.pop("alpha_tpp"))
         psi, theta = _checks.azimuth(fields.pop("psi")), _checks.elevation(fields.pop("theta"))
         band_hz = _checks.band_centres(fields.pop("band_hz"))
-        grid = (mu.shape[0], alpha_tpp.shape[0])
+        optional = {name: _checks.rotor_axis(name, fields.pop(name)) for name in OPTIONAL_AXES}
+        axes = tuple(name for name, values in optional.items() if values.ndim == 1)
+        grid = (mu.shape[0], alpha_tpp.shape[0], *(optional[name].shape[0] for name in axes))
+        labels = ", ".join(("n_mu", "n_alpha", *(f"n_{SYMBOLS[name].lower().replace('_', '')}" for name in axes)))
         complete = jnp.ones(grid, dtype=bool) if complete is None else jnp.asarray(complete, dtype=bool)
         if complete.shape != grid:
-            raise ValueError(f"complete must have shape (n_mu, n_alpha) = {grid}, got {complete.shape}")
+            raise ValueError(f"complete must have shape ({labels}) = {grid}, got {complete.shape}")
         spl_db = fields.pop("spl_db")
         expected = (*grid, psi.shape[0], theta.shape[0], band_hz.shape[0])
         if spl_db.shape != expected:
             raise ValueError(
-                f"spl_db must have shape (n_mu, n_alpha, n_psi, n_theta, n_band) = {expected}, got {spl_db.shape}"
+                f"spl_db must have shape ({labels}, n_psi, n_theta, n_band) = {expected}, got {spl_db.shape}"
             )
-        present = complete[:, :, None, None, None]
+        # An axis of one value is that value held constant: the database one made at it is.
+        for name in reversed(axes):
+            if optional[name].shape[0] == 1:
+                position = 2 + axes.index(name)
+                optional[name] = optional[name][0]
+                spl_db, complete = jnp.squeeze(spl_db, position), jnp.squeeze(complete, position)
+        axes = tuple(name for name in axes if optional[name].ndim == 1)
+        present = complete[(..., *(None,) * 3)]
         spl_db = jnp.where(present, check_finite("spl_db (where complete)", jnp.where(present, spl_db, 0.0)), jnp.nan)
         radius_ft = fields.pop("radius_ft")
         if radius_ft.ndim != 0:
@@ -174,8 +222,16 @@ class SphereDatabase(eqx.Module):
             spl_db=spl_db,
             complete=complete,
             radius_ft=check_range("radius_ft", radius_ft, 0.0, None, lower_inclusive=False, units="ft"),
+            **optional,
             **fields,
+            schema_version=schema_version_of(axes),
         )
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        """The grid's axes, in the order of `spl_db`'s leading dimensions: ("mu", "alpha_tpp"), then
+        "thrust_coefficient" and "hover_tip_mach" where the database varies over them."""
+        return ("mu", "alpha_tpp", *(name for name in OPTIONAL_AXES if getattr(self, name).ndim == 1))
 
     # --- selection and averages ----------------------------------------------------------------
 
@@ -184,10 +240,12 @@ class SphereDatabase(eqx.Module):
         mu: Float[ArrayLike, "*batch"],
         alpha_tpp: Float[ArrayLike, "*batch"],
         *,
+        thrust_coefficient: Float[ArrayLike, "*batch"] | None = None,
+        hover_tip_mach: Float[ArrayLike, "*batch"] | None = None,
         clamp: bool = False,
         method: str = "bilinear",
     ) -> Float[Array, "*batch n_psi n_theta n_band"]:
-        """The sphere at the quasi-static state (mu, alpha_tpp), interpolated in energy (Appendix C).
+        """The sphere at the quasi-static state (mu, alpha_tpp[, C_T][, M_H]), interpolated in energy (Appendix C).
 
         Mean-square pressures 10^(SPL/10) are interpolated, band by band at every (psi, theta),
         and the result returned in dB: between L1 and L2 the mid point is
@@ -200,18 +258,29 @@ class SphereDatabase(eqx.Module):
           crossings with the neighbouring mu grid lines, each linear in alpha_TPP on its line.
           Needs `drag_coefficient` (a database made with an aircraft).
 
-        Batched over the queries' broadcast shape; queries are cast to the database's float
-        dtype. Differentiable with respect to mu, alpha_tpp and the database's `spl_db`. At an
-        interior grid node the derivative is the one-sided one of the cell above it (the cell
-        below at the upper end of the grid): the interpolant is only continuous there.
+        Along a C_T or M_H axis the energies are, in addition, linear in that coordinate: the
+        interpolation is multilinear over every axis of the grid (16 stored spheres with both).
+        `thrust_coefficient` and `hover_tip_mach` are needed for a database with that axis; for
+        one without it they may be left out, and if given must equal the database's value (a
+        grid of one node: refused otherwise, unless clamping). With a C_T axis,
+        ``"gamma-effective"`` uses the database's one k_d at every C_T (an assumption: the
+        quasi-static k_d = f / (2 A C_T) of a rotor at T = W would change with C_T).
 
-        **Raises:** `ValueError` naming mu or alpha_tpp and the grid's range for queries outside
-        the grid (`equinox.error_if` inside jit), unless `clamp=True` clips them onto it (for
-        ``"gamma-effective"``, also the curve's crossings); `ValueError` if the query needs a
-        sphere that `complete` says is missing, or k_d is unknown for ``"gamma-effective"``.
+        Batched over the queries' broadcast shape; queries are cast to the database's float
+        dtype. Differentiable with respect to every query coordinate and the database's
+        `spl_db`. At an interior grid node the derivative is the one-sided one of the cell above
+        it (the cell below at the upper end of the grid): the interpolant is only continuous there.
+
+        **Raises:** `ValueError` naming mu, alpha_tpp, thrust_coefficient or hover_tip_mach, the
+        value and the grid's range for queries outside the grid (`equinox.error_if` inside jit),
+        unless `clamp=True` clips them onto it (for ``"gamma-effective"``, also the curve's
+        crossings); `ValueError` if a query needs a sphere that `complete` says is missing, a C_T
+        or M_H the database has an axis of is not given, or k_d is unknown for ``"gamma-effective"``.
         """
         check_choice("method", method, _select.METHODS)
         dtype = self.spl_db.dtype
+        given = {"thrust_coefficient": thrust_coefficient, "hover_tip_mach": hover_tip_mach}
+        axes, off_grid = self._rotor_queries(given, dtype, clamp=clamp, needed="select")
         mu = _select.in_grid("mu", jnp.asarray(mu, dtype), self.mu, clamp=clamp)
         alpha_tpp = _select.in_grid(
             "alpha_tpp", jnp.asarray(alpha_tpp, dtype), self.alpha_tpp, clamp=clamp, units="rad"
@@ -225,8 +294,10 @@ class SphereDatabase(eqx.Module):
                 "which is unknown (NaN): make the database with an aircraft, or pass drag_coefficient to from_arrays",
             )
         spl_db, outside, missing = _select.select(
-            self.mu, self.alpha_tpp, self.spl_db, self.complete, k_d, mu, alpha_tpp, method=method, clamp=clamp
+            self.mu, self.alpha_tpp, self.spl_db, self.complete, k_d, mu, alpha_tpp, axes, method=method, clamp=clamp
         )
+        for message, bad in off_grid:
+            spl_db = refuse_if(spl_db, bad, message)
         if not clamp:
             spl_db = refuse_if(
                 spl_db,
@@ -241,12 +312,101 @@ class SphereDatabase(eqx.Module):
             "an unfinished build); finish the build or query elsewhere",
         )
 
+    def _rotor_queries(self, given: Mapping, dtype, *, clamp: bool, needed: str):
+        """The (grid, query) of each C_T / M_H axis the database has, checked (`needed` says what
+        needs them), and the (message, flag) refusals of values given for ones it does not have."""
+        axes, off_grid = [], []
+        for name, value in given.items():
+            held = getattr(self, name)
+            if held.ndim == 1:
+                if value is None:
+                    raise ValueError(
+                        f"{name}: this sphere database has a {SYMBOLS[name]} axis ({_span(held)}), so {needed} "
+                        f"needs {name}=; or take the database's slice at one {SYMBOLS[name]} with db.at({name}=...)"
+                    )
+                axes.append((held, _select.in_grid(name, jnp.asarray(value, dtype), held, clamp=clamp)))
+            elif value is not None:
+                value = jnp.asarray(value, dtype)
+                if is_concrete(held) and np.isnan(held):
+                    raise ValueError(
+                        f"{name} = {_describe(value)} was given, but this sphere database's {name} is unknown (NaN): "
+                        f"leave {name} out, or give the database its {SYMBOLS[name]}"
+                    )
+                # No axis: the spheres are all at the one value held, a grid of one node. Checked
+                # now when concrete; in jit the flag is refused on the result (the value is unused).
+                grid = held[None].astype(dtype)
+                _select.in_grid(name, value, grid, clamp=clamp)
+                bad = ~jnp.isfinite(value) if clamp else _select.off_grid(value, grid)
+                off_grid.append((f"{name} is NaN or not the sphere database's {name} (clamp=True clamps)", jnp.any(bad)))
+        return tuple(axes), off_grid
+
+    def at(
+        self,
+        *,
+        thrust_coefficient: Float[ArrayLike, ""] | None = None,
+        hover_tip_mach: Float[ArrayLike, ""] | None = None,
+        clamp: bool = False,
+    ) -> SphereDatabase:
+        """The database's slice at one C_T and/or M_H: spheres over the remaining axes, interpolated in energy.
+
+        Along each axis given, the two stored spheres around the value are interpolated in
+        energy, linearly in that coordinate (as `select` does), and the axis becomes the scalar
+        coordinate holding the value; axes not given are kept. The result is what the ground
+        mapping needs of a database with C_T or M_H axes: ``db.at(thrust_coefficient=c_t,
+        hover_tip_mach=m_h)``. `db.at(thrust_coefficient=c).select(mu, alpha)` equals
+        `db.select(mu, alpha, thrust_coefficient=c)`. A value given for an axis the database
+        does not have must equal its held value (as in `select`). Differentiable with respect to
+        the values and `spl_db`; a slice sphere is missing (`complete` False) where a stored
+        sphere it needs is.
+
+        **Raises:** `ValueError` naming the argument, its value and the axis' range for a value
+        outside the axis (unless `clamp=True` clips it onto it) or not a scalar.
+        """
+        given = {"thrust_coefficient": thrust_coefficient, "hover_tip_mach": hover_tip_mach}
+        for name, value in given.items():
+            if value is not None and jnp.ndim(value) != 0:
+                raise ValueError(f"{name} must be a scalar for at, got shape {jnp.shape(value)}")
+        dtype = self.spl_db.dtype
+        spl_db, complete, kept = self.spl_db, self.complete, list(self.axes)
+        values = {}
+        for name, value in given.items():
+            if value is None:
+                continue
+            axes, off_grid = self._rotor_queries({name: value}, dtype, clamp=clamp, needed="at")
+            if off_grid:  # an axis the database does not have: checked, nothing to interpolate
+                (message, bad), = off_grid
+                spl_db = refuse_if(spl_db, bad, message)
+                continue
+            (grid, x), = axes
+            spl_db, complete = _select.along_axis(spl_db, complete, kept.index(name), grid, x)
+            kept.remove(name)
+            values[name] = x
+        fields = {name: getattr(self, name) for name in FIELDS if name not in ("spl_db", "complete")}
+        metadata = {name: getattr(self, name) for name in ("aircraft_name", "aircraft_json", "model_json")}
+        return SphereDatabase._checked(**{**fields, **values}, spl_db=spl_db, complete=complete, **metadata)
+
+    def check_mu_alpha_only(self, purpose: str) -> None:
+        """Refuse, naming `purpose`, a database with a C_T or M_H axis where spheres over (mu, alpha_TPP)
+        alone are needed (the ground mapping's element states have no C_T or M_H).
+
+        **Raises:** `ValueError` naming each axis, its range, and how to take a slice (`at`).
+        """
+        extra = [name for name in self.axes if name in OPTIONAL_AXES]
+        if extra:
+            described = " and ".join(f"a {SYMBOLS[name]} axis ({_span(getattr(self, name))})" for name in extra)
+            call = ", ".join(f"{name}=..." for name in extra)
+            raise ValueError(
+                f"{purpose} needs a sphere database over (mu, alpha_tpp) alone, but this one also has {described}: "
+                f"take its slice at one value with db.at({call}), which interpolates the spheres in energy"
+            )
+
     def cell_area_weights(self) -> Float[Array, "n_psi n_theta"]:
         """dA_j / A_s of every (psi, theta) cell (see `qsam_jax.spheres.cell_area_weights`)."""
         return _power.cell_area_weights(self.psi, self.theta)
 
-    def average_power_db(self) -> Float[Array, "n_mu n_alpha"]:
-        """P_av (eq 2.21, 5.2) of every sphere, bands summed in energy; NaN where a sphere is missing."""
+    def average_power_db(self) -> Float[Array, "n_mu n_alpha *n_ct_n_mh"]:
+        """P_av (eq 2.21, 5.2) of every sphere (over every grid axis), bands summed in energy; NaN where a
+        sphere is missing."""
         return _power.average_power_db(self.spl_db, self.psi, self.theta)
 
     # --- identity, file and dataset ------------------------------------------------------------
@@ -267,13 +427,19 @@ class SphereDatabase(eqx.Module):
         """The database as an `xarray.Dataset` (CF-style `units` and `long_name` on every variable).
 
         Coordinates mu, alpha_tpp, psi, theta, band_hz and the scalar coordinates radius_ft,
-        thrust_coefficient, hover_tip_mach; data variables spl_db (mu, alpha_tpp, psi, theta,
-        band_hz), complete (mu, alpha_tpp) and drag_coefficient; the metadata and `checksum` as
-        global attributes (the JSON ones as strings).
+        thrust_coefficient, hover_tip_mach (or, for a C_T or M_H axis, that dimension's
+        coordinate); data variables spl_db (mu, alpha_tpp[, thrust_coefficient][, hover_tip_mach],
+        psi, theta, band_hz), complete (the grid's axes) and drag_coefficient; the metadata and
+        `checksum` as global attributes (the JSON ones as strings).
         """
+        optional = self.axes[2:]
         variables = {  # copies, so that the dataset can be edited
-            name: (dims, np.array(getattr(self, name)), {"units": unit, "long_name": long_name})
-            for name, (dims, unit, long_name) in FIELDS.items()
+            name: (
+                field_dims(name, optional),
+                np.array(getattr(self, name)),
+                {"units": unit, "long_name": AXIS_LONG_NAMES[name] if name in optional else long_name},
+            )
+            for name, (_, unit, long_name) in FIELDS.items()
         }
         attrs = {
             "title": "qsam_jax radiation-sphere database (Q-SAM acoustic database, section 5.1.2)",
@@ -298,15 +464,18 @@ class SphereDatabase(eqx.Module):
         """The database a `to_dataset` dataset (possibly edited, e.g. subset with `.sel`) describes.
 
         Checks the schema version and the arrays as `from_arrays` does; the `checksum` attribute
-        is not checked here (`load` does).
+        is not checked here (`load` does). A C_T or M_H dimension is an axis of the database
+        (one selected to a scalar, e.g. ``.sel(thrust_coefficient=0.005)``, is not), and the
+        database's `schema_version` is the one its layout needs.
         """
         _check_schema(dataset, "the dataset")
         missing = [name for name in FIELDS if name not in dataset.variables]
         if missing:
             raise ValueError(f"the dataset lacks the sphere database variable(s) {', '.join(missing)}")
-        arrays = {name: jnp.asarray(dataset[name].values) for name in FIELDS}
-        metadata = {name: dataset.attrs[name] for name in METADATA}
-        return cls._checked(**arrays, **{**metadata, "schema_version": int(metadata["schema_version"])})
+        optional = tuple(name for name in OPTIONAL_AXES if name in dataset.dims)
+        arrays = {name: jnp.asarray(dataset[name].transpose(*field_dims(name, optional)).values) for name in FIELDS}
+        metadata = {name: dataset.attrs[name] for name in METADATA if name != "schema_version"}
+        return cls._checked(**arrays, **metadata)
 
     def save(self, path: str | os.PathLike[str]) -> pathlib.Path:
         """Write the database as a netCDF file (`to_dataset`), atomically; returns the path.
@@ -359,10 +528,17 @@ def _check_schema(dataset: xr.Dataset, where: str) -> None:
     version = dataset.attrs.get("schema_version")
     if version is None:
         raise ValueError(f"{where} is not a qsam_jax sphere database (it has no schema_version attribute)")
-    if int(version) != SCHEMA_VERSION:
+    if not 1 <= int(version) <= SCHEMA_VERSION:
         raise ValueError(
-            f"{where} has sphere database schema_version {int(version)}; this qsam_jax reads version {SCHEMA_VERSION}"
+            f"{where} has sphere database schema_version {int(version)}; this qsam_jax reads versions 1 to "
+            f"{SCHEMA_VERSION} (a newer qsam_jax wrote it)"
         )
+
+
+def _span(axis) -> str:
+    """A grid axis as "first to last, n values"."""
+    values = np.asarray(axis)
+    return f"{values[0]:g} to {values[-1]:g}, {values.size} values"
 
 
 def _common_float_dtype(*values) -> np.dtype:

@@ -87,7 +87,7 @@ def test_the_aircraft_gives_k_d_c_t_m_h_and_its_sourced_values(db, ah1):
     assert db.aircraft_name == document["name"] == "AH-1"
     assert document["radius_ft"] == 22.0 and "Table 5.1" in document["sources"]["radius_ft"]
     assert json.loads(db.model_json) == {"wake_revolutions": 4}
-    assert db.schema_version == SCHEMA_VERSION
+    assert db.schema_version == 1  # a (mu, alpha_TPP) database keeps the first file layout
 
 
 def test_without_an_aircraft_the_rotor_constants_are_unknown():
@@ -160,7 +160,7 @@ def test_plain_xarray_reads_the_file_with_units_and_names(db, tmp_path):
         assert dataset["complete"].dtype == bool and not bool(dataset["complete"][2, 1])
         np.testing.assert_array_equal(dataset["theta"], THETA)
         np.testing.assert_allclose(spl.sel(mu=0.16, band_hz=100.0).isel(alpha_tpp=0), db.spl_db[1, 0, :, :, 1])
-        assert dataset.attrs["checksum"] == db.checksum and dataset.attrs["schema_version"] == SCHEMA_VERSION
+        assert dataset.attrs["checksum"] == db.checksum and dataset.attrs["schema_version"] == 1
         assert json.loads(dataset.attrs["aircraft_json"])["name"] == "AH-1"
 
 
