@@ -19,7 +19,7 @@ def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
         "spheres",
         help="build and inspect radiation-sphere databases (qsam spheres build / info)",
-        description="Build a radiation-sphere database over a (mu, alpha_TPP) grid, or describe one.",
+        description="Build a radiation-sphere database over a (mu, alpha_TPP[, C_T][, M_H]) grid, or describe one.",
     )
     actions = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
 
@@ -29,8 +29,9 @@ def add_parser(subparsers) -> None:
         description=(
             "Compute one radiation sphere per (mu, alpha_TPP) grid point and write the database (netCDF). "
             "Spheres are saved in DB.parts as they complete; running the same command again after an "
-            "interruption resumes. Values are a number, a comma list or a range A:B:N; write negative "
-            "lists with '=', e.g. --alpha-deg=-2:6:9."
+            "interruption resumes; a second build of the same DB is refused while one runs. Values are a "
+            "number, a comma list or a range A:B:N; write negative lists with '=', e.g. --alpha-deg=-2:6:9. "
+            "--thrust-coefficient and --hover-tip-mach with two or more values are axes of the database."
         ),
     )
     build.add_argument(
@@ -39,6 +40,18 @@ def add_parser(subparsers) -> None:
     build.add_argument("--mu", type=_args.number_list, required=True, help="advance ratios, ascending")
     build.add_argument(
         "--alpha-deg", type=_args.number_list, required=True, help="tip-path-plane angles in degrees, ascending"
+    )
+    build.add_argument(
+        "--thrust-coefficient",
+        type=_args.number_list,
+        metavar="C_T",
+        help="thrust coefficient(s) C_T, ascending (default the aircraft's W / (rho A (Omega R)^2))",
+    )
+    build.add_argument(
+        "--hover-tip-mach",
+        type=_args.number_list,
+        metavar="M_H",
+        help="hover tip Mach number(s) M_H, ascending; sets the rotor speed (default the aircraft's Omega R / a0)",
     )
     build.add_argument(
         "--out", type=_args.output_file(".nc"), required=True, metavar="DB", help="database file to write (.nc)"
@@ -88,6 +101,15 @@ def run_build(args: argparse.Namespace) -> int:
     radius_r = check_range("--radius-r", args.radius_r, 0.0, None, lower_inclusive=False)
     if args.chunk is not None:
         check_range("--chunk", args.chunk, 1, None)
+    rotor = {}
+    if args.thrust_coefficient is not None:
+        values = _ascending("--thrust-coefficient", args.thrust_coefficient)
+        rotor["thrust_coefficient"] = check_range("--thrust-coefficient", values, 0.0, None, lower_inclusive=False)
+    if args.hover_tip_mach is not None:
+        values = _ascending("--hover-tip-mach", args.hover_tip_mach)
+        rotor["hover_tip_mach"] = check_range(
+            "--hover-tip-mach", values, 0.0, 1.0, lower_inclusive=False, upper_inclusive=False
+        )
     ac = aircraft.load(args.aircraft)
     try:
         sphere_fn = spheres.default_sphere_fn()
@@ -108,6 +130,7 @@ def run_build(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
             chunk=args.chunk,
             model={"radius_r": radius_r},
+            **rotor,
         )
     except KeyboardInterrupt:  # Ctrl-C: say where the work is, not a traceback
         print(
@@ -130,6 +153,11 @@ def _values(values, convert=lambda x: x) -> list[float]:
     return convert(np.asarray(values, dtype=float)).tolist()
 
 
+def _rotor(values) -> float | list[float] | None:
+    """C_T or M_H for JSON: its grid axis as a list, else one number (None where unknown)."""
+    return _values(values) if np.ndim(values) == 1 else _number(values)
+
+
 def describe_database(db: spheres.SphereDatabase) -> dict:
     """What a database holds, as JSON-ready values (angles in degrees)."""
     radius_r = float(db.radius_ft) / json.loads(db.aircraft_json)["radius_ft"] if db.aircraft_name else None
@@ -145,8 +173,9 @@ def describe_database(db: spheres.SphereDatabase) -> dict:
         "band_hz": _values(db.band_hz),
         "radius_ft": float(db.radius_ft),
         "radius_r": radius_r,
-        "thrust_coefficient": _number(db.thrust_coefficient),
-        "hover_tip_mach": _number(db.hover_tip_mach),
+        "axes": list(db.axes),
+        "thrust_coefficient": _rotor(db.thrust_coefficient),
+        "hover_tip_mach": _rotor(db.hover_tip_mach),
         "drag_coefficient": _number(db.drag_coefficient),
         "model": json.loads(db.model_json),
         "schema_version": db.schema_version,
@@ -163,6 +192,11 @@ def describe_build(status: spheres.BuildStatus) -> dict:
         "spheres_total": int(status.complete.size),
         "mu": _values(status.mu),
         "alpha_tpp_deg": _values(status.alpha_tpp, units.rad_to_deg),
+        **{
+            name: _values(values)
+            for name in ("thrust_coefficient", "hover_tip_mach")
+            if (values := getattr(status, name)) is not None
+        },
         "model": json.loads(status.model_json),
         "schema_version": status.schema_version,
     }
@@ -170,6 +204,8 @@ def describe_build(status: spheres.BuildStatus) -> dict:
 
 def _text(value) -> str:
     """A value for the text report: a list as its span and count, a number to 6 digits."""
+    if isinstance(value, list) and all(isinstance(item, str) for item in value):
+        return ", ".join(value)
     if isinstance(value, list):
         return f"{value[0]:g} to {value[-1]:g} ({len(value)} values)"
     if isinstance(value, float):

@@ -4,7 +4,7 @@ Section 5.1.2 and Appendix C ("Aero-Acoustic module", "The Sphere Selection modu
 dissertation. A radiation sphere (section 2.2.2, Fig. 2.5, 2.6) holds the one-third-octave band
 levels a rotor radiates over one revolution in steady flight, on a sphere fixed to the medium;
 the database holds one sphere per (mu, alpha_TPP) point of a rectangular grid, C_T and M_H
-held constant (section 5.1.1).
+held constant (section 5.1.1) -- or, optionally, also over a C_T and/or an M_H axis.
 
 ```python
 import qsam_jax as qs
@@ -15,9 +15,12 @@ db = qs.spheres.build(ac, mu=..., alpha_tpp=..., path="ah1.nc", workers=2)    # 
 db = qs.spheres.load("ah1.nc"); db.save("copy.nc"); db.to_dataset()            # netCDF, xarray
 db.select(mu, alpha_tpp)            # (*batch, n_psi, n_theta, n_band) dB, energy-interpolated
 db.select(mu, alpha_tpp, method="gamma-effective")   # along constant-gamma_eff curves (Fig. C.8)
+db = qs.spheres.build(ac, mu=..., alpha_tpp=..., thrust_coefficient=[...], path=...)  # a C_T axis too
+db.select(mu, alpha_tpp, thrust_coefficient=c_t)   # multilinear in energy over every axis
+db.at(thrust_coefficient=c_t, hover_tip_mach=m_h)  # the (mu, alpha_TPP) slice the ground mapping takes
 db.average_power_db()               # P_av (eq 2.21, 5.2) of every sphere
 qs.spheres.cell_area_weights(psi, theta); qs.spheres.average_power_db(spl_db, psi, theta)
-qs.spheres.build_status("ah1.nc")   # an unfinished build's progress
+qs.spheres.build_status("ah1.nc")   # an unfinished build's progress (a running one holds ah1.nc.parts/build.lock)
 qs.spheres.small_database()         # the cached small AH-1 database of the demo and the trend checks
 ```
 

@@ -186,7 +186,8 @@ def _assemble(folder: pathlib.Path, manifest: dict, aircraft: Rotorcraft, model:
     # C_T and M_H given to the sphere function (radiation_sphere's keywords) are what the
     # spheres hold: a grid axis, or one value; without them, the aircraft's (T = W, eq 5.1).
     sphere_kwargs = model["sphere_kwargs"]
-    rotor = {name: np.asarray(manifest[name]) if name in manifest else sphere_kwargs.get(name) for name in OPTIONAL_AXES}
+    rotor = {name: np.asarray(manifest[name]) if name in manifest else sphere_kwargs.get(name)
+             for name in OPTIONAL_AXES}
     return SphereDatabase.from_arrays(
         mu=np.asarray(manifest["mu"]),
         alpha_tpp=np.asarray(manifest["alpha_tpp"]),

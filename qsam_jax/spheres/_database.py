@@ -79,7 +79,7 @@ def schema_version_of(optional_axes: tuple[str, ...]) -> int:
 
 
 class SphereDatabase(eqx.Module):
-    """Radiation spheres over a rectangular grid of (mu, alpha_TPP[, C_T][, M_H]): Q-SAM's acoustic database (section 5.1.2).
+    """Radiation spheres over a rectangular (mu, alpha_TPP[, C_T][, M_H]) grid: Q-SAM's acoustic database (5.1.2).
 
     Each sphere (section 2.2.2, Fig. 2.5, 2.6) holds one-third-octave band levels `spl_db` in dB
     re 20 uPa at the points (psi, theta) of a sphere of radius `radius_ft` fixed to the medium and
@@ -337,7 +337,8 @@ class SphereDatabase(eqx.Module):
                 grid = held[None].astype(dtype)
                 _select.in_grid(name, value, grid, clamp=clamp)
                 bad = ~jnp.isfinite(value) if clamp else _select.off_grid(value, grid)
-                off_grid.append((f"{name} is NaN or not the sphere database's {name} (clamp=True clamps)", jnp.any(bad)))
+                message = f"{name} is NaN or not the sphere database's {name} (clamp=True clamps)"
+                off_grid.append((message, jnp.any(bad)))
         return tuple(axes), off_grid
 
     def at(

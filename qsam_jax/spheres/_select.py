@@ -157,9 +157,9 @@ def _check_axes(complete: Bool[Array, "n_mu n_alpha *axes"], axes: Sequence[Axis
     """Refuse a database whose grid has more (or fewer) axes than (mu, alpha_TPP) and `axes`."""
     if complete.ndim != 2 + len(axes):
         raise ValueError(
-            f"the sphere database has {complete.ndim - 2} C_T / M_H axes besides (mu, alpha_tpp) (its complete has "
-            f"shape {complete.shape}), and values were given for {len(axes)}: select needs one for each, and the "
-            "ground mapping needs a database over (mu, alpha_tpp) alone: take its slice at one C_T and M_H with "
+            f"the sphere database has {complete.ndim - 2} C_T / M_H grid axis(es) besides (mu, alpha_tpp) (complete "
+            f"has shape {complete.shape}), and queries were given for {len(axes)}: the ground mapping needs a "
+            "database over (mu, alpha_tpp) alone; take its slice at one C_T and M_H with "
             "db.at(thrust_coefficient=..., hover_tip_mach=...)"
         )
 
@@ -214,6 +214,7 @@ def energy_table(
     return jnp.where(present, jnp.exp(jnp.where(present, spl_db, 0.0) * (math.log(10.0) / 10.0)), 0.0)
 
 
+@functools.partial(jax.jit, static_argnums=2)  # one compilation, not one per eager op
 def along_axis(
     spl_db: Float[Array, "*grid n_psi n_theta n_band"],
     complete: Bool[Array, "*grid"],
@@ -228,7 +229,7 @@ def along_axis(
     weight = jnp.stack([1 - t, t])
     present = jnp.stack([jnp.take(complete, lower, axis), jnp.take(complete, upper, axis)])
     energy = energy_table(jnp.stack([jnp.take(spl_db, lower, axis), jnp.take(spl_db, upper, axis)]), present)
-    complete = jnp.all(present | (weight == 0), axis=0)
+    complete = jnp.all(present | (weight == 0).reshape(2, *(1,) * (present.ndim - 1)), axis=0)
     total = jnp.einsum("k,k...->...", weight, energy)
     # Where a needed sphere is missing the sum is not taken to dB (no log 0, no NaN derivative).
     whole = complete[..., None, None, None]

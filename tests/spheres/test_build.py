@@ -5,9 +5,11 @@ the same database -- the same checksum -- as one uninterrupted run.
 """
 
 import filecmp
+import json
 import os
 import pathlib
 import signal
+import socket
 import subprocess
 import sys
 import types
@@ -17,7 +19,8 @@ import numpy as np
 import pytest
 
 import qsam_jax as qs
-from qsam_jax.spheres import build, build_status, load
+from qsam_jax.spheres import BuildLockedError, build, build_status, load
+from qsam_jax.spheres._parts import locked
 
 MU = [0.10, 0.15, 0.20]
 ALPHA = np.deg2rad([-2.0, 0.0, 2.0, 4.0]).tolist()
@@ -26,7 +29,8 @@ BANDS_HZ = 1000.0 * 10.0 ** (np.arange(-13, -9) / 10.0)  # 50 to 100 Hz, exact o
 STOP = "QSAM_TEST_STOP"  # "<action> <mu>": analytic_sphere stops the build at the first sphere of that mu
 
 
-def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0, thrust_coefficient=None):
+def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0, thrust_coefficient=None,
+                    hover_tip_mach=None):
     """A cheap, smooth sphere, made a JAX array of the default float: the builder's precision must
     reach the workers for their spheres to equal this process's. Obeys $QSAM_TEST_STOP."""
     action, _, at = os.environ.get(STOP, "").partition(" ")
@@ -47,6 +51,7 @@ def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0, t
         - np.log10(BANDS_HZ) / 3.0
         + float(ac.weight_lb) / 1e4
         + (0.0 if thrust_coefficient is None else 1e3 * thrust_coefficient)
+        + (0.0 if hover_tip_mach is None else 10.0 * hover_tip_mach**2)
     )
     return types.SimpleNamespace(
         spl_db=jnp.asarray(spl, dtype=float), psi=psi, theta=theta, band_hz=BANDS_HZ, radius_ft=radius_ft
@@ -58,16 +63,15 @@ def bad_sphere(ac, mu, alpha_tpp):
     return types.SimpleNamespace(**{**vars(sphere), "spl_db": sphere.spl_db.at[0, 0, 0].set(jnp.nan)})
 
 
-def _build(path, **options):
+def _build(path, ac="AH-1", **options):
     return build(
-        qs.aircraft.load("AH-1"),
+        qs.aircraft.load(ac),
         mu=MU,
-        alpha_tpp=ALPHA,
         path=path,
         sphere_fn=analytic_sphere,
         progress=False,
         n_psi=8,
-        **options,
+        **{"alpha_tpp": ALPHA, **options},
     )
 
 
@@ -141,6 +145,11 @@ def test_a_killed_process_and_damaged_files_resume_to_the_same_database(referenc
     assert done.returncode == -signal.SIGKILL, done.stderr.decode()
     folder = tmp_path / "db.nc.parts"
     assert build_status(path).complete.sum() == 2 * len(ALPHA)
+    # The killed build's lock is left, naming this host and a pid no longer alive: it is taken over.
+    holder = json.loads((folder / "build.lock").read_text())
+    assert holder["host"] == socket.gethostname() and holder["pid"] != os.getpid()
+    with pytest.raises(ProcessLookupError):
+        os.kill(holder["pid"], 0)
     # What a crash mid-write, or a disk fault, can leave: a temporary file and a truncated sphere.
     (folder / ".sphere_0002_0000.0123456789ab.partial.npz").write_bytes(b"PK\x03\x04 half")
     saved = folder / "sphere_0001_0002.npz"
@@ -180,25 +189,11 @@ def test_a_build_refuses_to_mix_with_another_database(reference, tmp_path, monke
     with pytest.raises(KeyboardInterrupt):
         _build(path)
     with pytest.raises(ValueError, match="different database .*alpha_tpp"):
-        build(
-            qs.aircraft.load("AH-1"),
-            mu=MU,
-            alpha_tpp=ALPHA[:2],
-            path=path,
-            sphere_fn=analytic_sphere,
-            progress=False,
-            n_psi=8,
-        )
+        _build(path, alpha_tpp=ALPHA[:2])
     with pytest.raises(ValueError, match="different database .*aircraft_json"):
-        build(
-            qs.aircraft.load("Bell206B"),
-            mu=MU,
-            alpha_tpp=ALPHA,
-            path=path,
-            sphere_fn=analytic_sphere,
-            progress=False,
-            n_psi=8,
-        )
+        _build(path, ac="Bell206B")
+    with pytest.raises(ValueError, match="different database .*thrust_coefficient"):
+        _build(path, thrust_coefficient=[0.005, 0.006])
     monkeypatch.delenv(STOP)
     finished = tmp_path / "finished.nc"
     reference.save(finished)
@@ -235,3 +230,76 @@ def test_the_finished_file_is_an_ordinary_sphere_database(reference, tmp_path):
     path = tmp_path / "db.nc"
     _build(path)
     assert load(path).checksum == reference.checksum
+
+
+# --- C_T and M_H grids ------------------------------------------------------------------------
+
+C_T = [0.0050, 0.0062]
+
+
+@pytest.fixture(scope="module")
+def thrust_grid_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("thrust") / "db.nc"
+    _build(path, thrust_coefficient=C_T)
+    return path
+
+
+def test_a_build_over_two_c_t_equals_two_builds_at_one_c_t_each(thrust_grid_file, tmp_path):
+    db = load(thrust_grid_file)
+    assert db.axes == ("mu", "alpha_tpp", "thrust_coefficient") and db.schema_version == 2
+    np.testing.assert_array_equal(db.thrust_coefficient, C_T)
+    for k, c_t in enumerate(C_T):
+        single = _build(tmp_path / f"single{k}.nc", thrust_coefficient=c_t)
+        assert single.axes == ("mu", "alpha_tpp") and float(single.thrust_coefficient) == c_t
+        np.testing.assert_array_equal(db.spl_db[:, :, k], single.spl_db)  # the same spheres, bit for bit
+        np.testing.assert_allclose(db.at(thrust_coefficient=c_t).spl_db, single.spl_db, rtol=1e-13)
+    assert not np.array_equal(db.spl_db[:, :, 0], db.spl_db[:, :, 1])  # C_T reached the sphere function
+
+
+def test_an_interrupted_c_t_and_m_h_build_resumes_to_the_same_database(thrust_grid_file, tmp_path, monkeypatch):
+    path = tmp_path / "db.nc"
+    monkeypatch.setenv(STOP, f"interrupt {MU[1]!r}")
+    with pytest.raises(KeyboardInterrupt):
+        _build(path, thrust_coefficient=C_T, hover_tip_mach=[0.62, 0.66])
+    status = build_status(path)
+    assert status.complete.shape == (len(MU), len(ALPHA), 2, 2) and status.complete.sum() == len(ALPHA) * 4
+    np.testing.assert_array_equal(status.thrust_coefficient, C_T)
+    assert sorted(p.name for p in status.folder.glob("*.npz"))[0] == "sphere_0000_0000_0000_0000.npz"
+    monkeypatch.delenv(STOP)
+    rotor = {"thrust_coefficient": C_T, "hover_tip_mach": [0.62, 0.66]}
+    resumed = _build(path, **rotor)
+    assert resumed.checksum == _build(tmp_path / "once.nc", **rotor).checksum
+    np.testing.assert_allclose(resumed.at(hover_tip_mach=0.62).spl_db[:, :, 0], load(thrust_grid_file).spl_db[:, :, 0]
+                               + 10.0 * 0.62**2, rtol=1e-13)  # fmt: skip
+
+
+# --- the lock -------------------------------------------------------------------------------------
+
+
+def test_a_second_build_of_the_same_database_is_refused_while_the_first_holds_the_lock(reference, tmp_path):
+    path = tmp_path / "db.nc"
+    folder = tmp_path / "db.nc.parts"
+    folder.mkdir()
+    with locked(folder):  # as a build running in another process holds it
+        lock = folder / "build.lock"
+        with pytest.raises(BuildLockedError) as refused:
+            _build(path)
+        message = str(refused.value)
+        assert str(lock) in message and f"pid {os.getpid()}" in message and socket.gethostname() in message
+        assert f"delete {lock}" in message and "stale" in message
+        assert not list(folder.glob("sphere_*"))  # the refused build wrote nothing
+    assert _build(path).checksum == reference.checksum  # released: the next build runs
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["db.nc"]
+
+
+def test_a_lock_recorded_by_another_host_is_refused_and_a_dead_processs_is_taken_over(reference, tmp_path):
+    path = tmp_path / "db.nc"
+    folder = tmp_path / "db.nc.parts"
+    folder.mkdir()
+    lock = folder / "build.lock"
+    lock.write_text(json.dumps({"pid": os.getpid(), "host": "elsewhere.example", "started_utc": "2026-01-01"}))
+    with pytest.raises(BuildLockedError, match=r"pid \d+ on host 'elsewhere.example' .*another host's lock.*delete"):
+        _build(path)
+    finished = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    lock.write_text(json.dumps({"pid": int(finished.stdout), "host": socket.gethostname(), "started_utc": "x"}))
+    assert _build(path).checksum == reference.checksum

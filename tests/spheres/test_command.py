@@ -33,6 +33,8 @@ def test_build_says_the_source_model_is_not_available_yet(capsys, monkeypatch, t
         (("--mu", "0.1", "--alpha-deg", "95"), "--alpha-deg"),
         ((*GRID, "--workers", "0"), "--workers"),
         ((*GRID, "--radius-r", "0"), "--radius-r"),
+        ((*GRID, "--thrust-coefficient", "0.006,0.005"), "--thrust-coefficient"),
+        ((*GRID, "--hover-tip-mach", "0.6,1.2"), "--hover-tip-mach"),
     ],
 )
 def test_build_refuses_bad_options_on_one_line(capsys, tmp_path, options, names):
@@ -41,9 +43,16 @@ def test_build_refuses_bad_options_on_one_line(capsys, tmp_path, options, names)
     assert list(tmp_path.iterdir()) == []
 
 
-def analytic_source_sphere(ac, mu, alpha_tpp, *, model):
+def analytic_source_sphere(ac, mu, alpha_tpp, *, model, thrust_coefficient=None, hover_tip_mach=None):
     """The analytic sphere, called as the CLI calls qs.source.radiation_sphere (model={"radius_r": ...})."""
-    return analytic_sphere(ac, mu, alpha_tpp, radius_ft=model["radius_r"] * float(ac.radius_ft))
+    return analytic_sphere(
+        ac,
+        mu,
+        alpha_tpp,
+        radius_ft=model["radius_r"] * float(ac.radius_ft),
+        thrust_coefficient=thrust_coefficient,
+        hover_tip_mach=hover_tip_mach,
+    )
 
 
 @pytest.fixture
@@ -66,7 +75,7 @@ def test_build_then_info_of_the_database(capsys, source_model, tmp_path):
     info = json.loads(out)
     assert code == 0 and info["aircraft"] == "AH-1" and info["checksum"] == db.checksum
     assert (info["spheres_complete"], info["spheres_total"]) == (12, 12)
-    assert info["radius_r"] == pytest.approx(3.0) and info["schema_version"] == qs.spheres.SCHEMA_VERSION
+    assert info["radius_r"] == pytest.approx(3.0) and info["schema_version"] == 1  # no C_T or M_H axis
     assert info["model"]["sphere_kwargs"] == {"model": {"radius_r": 3.0}}
     np.testing.assert_allclose(info["alpha_tpp_deg"], [-2.0, 0.0, 2.0, 4.0], atol=1e-12)
     code, text, _ = _run(capsys, "spheres", "info", str(path))
@@ -94,3 +103,34 @@ def test_info_of_nothing_or_a_corrupt_file_exits_2(capsys, tmp_path):
     (tmp_path / "junk.nc").write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(100))
     code, _, err = _run(capsys, "spheres", "info", str(tmp_path / "junk.nc"))
     assert code == 2 and err.count("\n") == 1
+
+
+def test_build_over_a_c_t_grid_and_info_of_its_axes(capsys, source_model, tmp_path, monkeypatch):
+    path = tmp_path / "db.nc"
+    rotor = ("--thrust-coefficient", "0.005,0.006", "--hover-tip-mach", "0.62", "--no-progress")
+    monkeypatch.setenv(STOP, f"interrupt {float(np.linspace(0.1, 0.2, 3)[1])!r}")
+    assert _run(capsys, "spheres", "build", "AH-1", *GRID, "--out", str(path), *rotor)[0] == 130
+    code, out, _ = _run(capsys, "spheres", "info", str(path), "--json")
+    info = json.loads(out)
+    assert code == 0 and info["thrust_coefficient"] == [0.005, 0.006]
+    assert (info["spheres_complete"], info["spheres_total"]) == (8, 24)
+    monkeypatch.delenv(STOP)
+    assert _run(capsys, "spheres", "build", "AH-1", *GRID, "--out", str(path), *rotor)[0] == 0
+    db = qs.spheres.load(path)
+    assert db.axes == ("mu", "alpha_tpp", "thrust_coefficient") and float(db.hover_tip_mach) == 0.62
+    code, out, _ = _run(capsys, "spheres", "info", str(path), "--json")
+    info = json.loads(out)
+    assert info["axes"] == ["mu", "alpha_tpp", "thrust_coefficient"] and info["thrust_coefficient"] == [0.005, 0.006]
+    assert info["hover_tip_mach"] == 0.62 and info["schema_version"] == 2
+    code, text, _ = _run(capsys, "spheres", "info", str(path))
+    assert "mu, alpha_tpp, thrust_coefficient" in text and "0.005 to 0.006 (2 values)" in text
+
+
+def test_build_refused_by_the_lock_of_a_running_build_exits_1_on_one_line(capsys, source_model, tmp_path):
+    from qsam_jax.spheres._parts import locked
+
+    path, folder = tmp_path / "db.nc", tmp_path / "db.nc.parts"
+    folder.mkdir()
+    with locked(folder):
+        code, _, err = _run(capsys, "spheres", "build", "AH-1", *GRID, "--out", str(path), "--no-progress")
+    assert code == 1 and err.count("\n") == 1 and "build.lock" in err and "stale" in err

@@ -218,3 +218,65 @@ def test_the_files_comment_tells_how_to_recompute_its_checksum_without_this_libr
             digest.update(f"{name}\0{dataset.attrs[name]}\0".encode())
         assert "sha256" in dataset.attrs["comment"]
         assert digest.hexdigest() == dataset.attrs["checksum"]
+
+
+# --- C_T and M_H axes -------------------------------------------------------------------------
+
+C_T = np.array([0.0045, 0.0055])
+M_H = np.array([0.60, 0.64, 0.68])
+
+
+@pytest.fixture(scope="module")
+def rotor_db(ah1):
+    spl = 80.0 + np.random.default_rng(8).random((*SHAPE[:2], C_T.size, M_H.size, *SHAPE[2:]))
+    complete = np.ones((*SHAPE[:2], C_T.size, M_H.size), dtype=bool)
+    complete[1, 2, 0, 1] = False
+    return SphereDatabase.from_arrays(
+        **arrays(spl_db=spl), aircraft=ah1, complete=complete, thrust_coefficient=C_T, hover_tip_mach=M_H
+    )
+
+
+def test_a_database_with_c_t_and_m_h_axes_round_trips_through_its_file(rotor_db, tmp_path):
+    assert rotor_db.axes == ("mu", "alpha_tpp", "thrust_coefficient", "hover_tip_mach")
+    assert rotor_db.schema_version == 2
+    path = rotor_db.save(tmp_path / "rotor.nc")
+    loaded = load(path)
+    for name in ("mu", "alpha_tpp", "thrust_coefficient", "hover_tip_mach", "spl_db", "complete", "drag_coefficient"):
+        original, read = np.asarray(getattr(rotor_db, name)), np.asarray(getattr(loaded, name))
+        assert read.shape == original.shape and read.tobytes() == original.tobytes(), name
+    assert loaded.checksum == rotor_db.checksum and loaded.schema_version == 2
+    with xr.open_dataset(path) as dataset:  # what a user of plain xarray sees
+        assert dataset["spl_db"].dims == ("mu", "alpha_tpp", "thrust_coefficient", "hover_tip_mach", "psi", "theta",
+                                          "band_hz")  # fmt: skip
+        np.testing.assert_array_equal(dataset["thrust_coefficient"], C_T)
+        assert "grid axis" in dataset["hover_tip_mach"].attrs["long_name"]
+        at_node = SphereDatabase.from_dataset(dataset.sel(thrust_coefficient=C_T[1]))  # a scalar: no C_T axis
+    assert at_node.axes == ("mu", "alpha_tpp", "hover_tip_mach")
+    np.testing.assert_array_equal(at_node.spl_db, rotor_db.spl_db[:, :, 1])
+    np.testing.assert_allclose(rotor_db.at(thrust_coefficient=C_T[1]).spl_db, at_node.spl_db, rtol=1e-13)
+
+
+def test_an_axis_of_one_value_is_the_database_made_at_that_value(db, ah1):
+    spl = np.asarray(db.spl_db)[:, :, None]  # a C_T axis of length 1
+    c_t = float(db.thrust_coefficient)
+    one = SphereDatabase.from_arrays(
+        **arrays(spl_db=spl), aircraft=ah1, model={"wake_revolutions": 4}, complete=np.asarray(db.complete)[:, :, None],
+        thrust_coefficient=[c_t],
+    )  # fmt: skip
+    assert one.axes == ("mu", "alpha_tpp") and one.thrust_coefficient.ndim == 0
+    assert one.checksum == db.checksum and one.schema_version == 1
+
+
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        ({"thrust_coefficient": C_T[::-1]}, "thrust_coefficient must be strictly ascending"),
+        ({"thrust_coefficient": np.array([0.0, 0.005])}, r"thrust_coefficient = 0\.0 is outside the valid range \(0"),
+        ({"hover_tip_mach": np.array([0.6, 1.0, 1.1])}, r"hover_tip_mach = .* is outside the valid range \(0, 1\)"),
+        ({"hover_tip_mach": np.ones((2, 2))}, "hover_tip_mach must be a scalar or a 1-D grid axis"),
+        ({}, r"spl_db must have shape \(n_mu, n_alpha, n_ct, n_psi, n_theta, n_band\)"),
+    ],
+)
+def test_bad_c_t_and_m_h_axes_are_refused_by_name(changes, match):
+    with pytest.raises(ValueError, match=match):
+        SphereDatabase.from_arrays(**arrays(), **{"thrust_coefficient": C_T, **changes})

@@ -204,3 +204,152 @@ def test_float32_selection_agrees_with_float64():
     selected = db32.select(*(q.astype(np.float32) for q in QUERIES))
     assert db32.spl_db.dtype == selected.dtype == jnp.float32
     np.testing.assert_allclose(selected, database(spl).select(*QUERIES), atol=1e-4)  # dB
+
+
+# --- C_T and M_H axes -------------------------------------------------------------------------
+
+C_T = np.array([0.004, 0.005, 0.0065])
+M_H = np.array([0.60, 0.66])
+
+
+def rotor_energy(mu, alpha, c_t, m_h):
+    """Mean-square pressure multilinear in (mu, alpha, C_T, M_H), different at every (psi, theta, band)."""
+    c = np.random.default_rng(2).random((6, *SPHERE))
+    mu, alpha, c_t, m_h = (np.asarray(x)[..., None, None, None] for x in (mu, alpha, c_t, m_h))
+    return 1e8 * (1.0 + c[0] + c[1] * 10 * mu + c[2] * 5 * alpha + c[3] * 400 * c_t * (1 + 2 * m_h)
+                  + c[4] * 50 * mu * alpha * c_t / 0.005 + c[5] * m_h * mu)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def rotor_db():
+    nodes = np.meshgrid(MU, ALPHA, C_T, M_H, indexing="ij")
+    coordinates = dict(mu=MU, alpha_tpp=ALPHA, psi=PSI, theta=THETA, band_hz=BANDS, radius_ft=550.0)
+    return SphereDatabase.from_arrays(
+        **coordinates, spl_db=10 * np.log10(rotor_energy(*nodes)), thrust_coefficient=C_T, hover_tip_mach=M_H
+    )
+
+
+ROTOR_QUERIES = (*QUERIES, np.array([0.0045, 0.004, 0.006, 0.0065, 0.0052]), np.array([0.61, 0.66, 0.63, 0.6, 0.65]))
+
+
+def test_a_database_over_c_t_and_m_h_interpolates_multilinearly_in_energy(rotor_db):
+    assert rotor_db.axes == ("mu", "alpha_tpp", "thrust_coefficient", "hover_tip_mach")
+    mu, alpha, c_t, m_h = ROTOR_QUERIES
+    selected = rotor_db.select(mu, alpha, thrust_coefficient=c_t, hover_tip_mach=m_h)
+    assert selected.shape == (5, *SPHERE)
+    np.testing.assert_allclose(selected, 10 * np.log10(rotor_energy(*ROTOR_QUERIES)), rtol=1e-13)
+
+
+def test_selection_at_every_node_of_the_four_axes_returns_the_stored_sphere(rotor_db):
+    m, a, c, h = np.meshgrid(MU, ALPHA, C_T, M_H, indexing="ij")
+    np.testing.assert_allclose(
+        rotor_db.select(m, a, thrust_coefficient=c, hover_tip_mach=h), rotor_db.spl_db, rtol=1e-13
+    )
+
+
+def test_between_two_c_t_nodes_the_energy_is_linear_in_c_t():
+    """Random levels (no multilinear structure): a quarter of the way from C_T node 1 to node 2,
+    the mean-square pressure is 3/4 of node 1's plus 1/4 of node 2's, not a mix of decibels."""
+    spl = 70.0 + 20.0 * np.random.default_rng(3).random((MU.size, ALPHA.size, C_T.size, *SPHERE))
+    db = SphereDatabase.from_arrays(
+        mu=MU, alpha_tpp=ALPHA, psi=PSI, theta=THETA, band_hz=BANDS, radius_ft=550.0, spl_db=spl,
+        thrust_coefficient=C_T,
+    )  # fmt: skip
+    c_t = 0.75 * C_T[1] + 0.25 * C_T[2]
+    expected = 10 * np.log10(0.75 * 10 ** (spl[2, 3, 1] / 10) + 0.25 * 10 ** (spl[2, 3, 2] / 10))
+    np.testing.assert_allclose(db.select(MU[2], ALPHA[3], thrust_coefficient=c_t), expected, rtol=1e-13)
+    assert np.max(np.abs(expected - (0.75 * spl[2, 3, 1] + 0.25 * spl[2, 3, 2]))) > 0.1  # dB would differ
+
+
+def test_the_slice_at_one_c_t_and_m_h_selects_as_the_database_does(rotor_db):
+    c_t, m_h = 0.0057, 0.64
+    sliced = rotor_db.at(thrust_coefficient=c_t, hover_tip_mach=m_h)
+    assert sliced.axes == ("mu", "alpha_tpp") and sliced.spl_db.shape == (MU.size, ALPHA.size, *SPHERE)
+    assert float(sliced.thrust_coefficient) == c_t and sliced.schema_version == 1
+    sliced.check_mu_alpha_only("the ground mapping")  # what ground needs: no refusal
+    mu, alpha = QUERIES
+    np.testing.assert_allclose(
+        sliced.select(mu, alpha), rotor_db.select(mu, alpha, thrust_coefficient=c_t, hover_tip_mach=m_h), rtol=1e-13
+    )
+    with_k_d = eqx.tree_at(lambda d: d.drag_coefficient, rotor_db, jnp.asarray(0.9))
+    np.testing.assert_allclose(
+        with_k_d.at(thrust_coefficient=c_t, hover_tip_mach=m_h).select(0.15, 0.01, method="gamma-effective"),
+        with_k_d.select(0.15, 0.01, thrust_coefficient=c_t, hover_tip_mach=m_h, method="gamma-effective"),
+        rtol=1e-13,
+    )
+    partial = rotor_db.at(hover_tip_mach=M_H[1])  # at a node: the stored spheres, C_T kept as an axis
+    assert partial.axes == ("mu", "alpha_tpp", "thrust_coefficient")
+    np.testing.assert_allclose(partial.spl_db, rotor_db.spl_db[:, :, :, 1], rtol=1e-13)
+
+
+def test_gradients_with_respect_to_c_t_and_m_h_match_central_differences(rotor_db):
+    def level(c_t, m_h):
+        return rotor_db.select(0.155, np.deg2rad(0.7), thrust_coefficient=c_t, hover_tip_mach=m_h)[3, 1, 2]
+
+    c_t, m_h = 0.0057, 0.64
+    assert_grad_matches_fd(lambda c: level(c, m_h), jnp.asarray(c_t), step=1e-8)  # h = 1e-8 of 0.0057
+    assert_grad_matches_fd(lambda h: level(c_t, h), jnp.asarray(m_h))
+    assert_grad_matches_fd(lambda c: rotor_db.at(thrust_coefficient=c, hover_tip_mach=m_h).spl_db[1, 2, 3, 1, 2],
+                           jnp.asarray(c_t), step=1e-8)  # fmt: skip
+    # Energy linear in C_T between nodes: d E / d C_T is the nodes' energy difference over their spacing.
+    energy = lambda c: 10 ** (level(c, M_H[0]) / 10)  # noqa: E731
+    slope = (energy(C_T[2]) - energy(C_T[1])) / (C_T[2] - C_T[1])
+    np.testing.assert_allclose(jax.grad(energy)(jnp.asarray(c_t)), slope, rtol=1e-10)
+
+
+def test_c_t_and_m_h_outside_their_axes_or_left_out_are_refused_by_name(rotor_db):
+    mu, alpha = 0.15, 0.0
+    outside = r"^thrust_coefficient .* = 0\.007 is outside the valid range \[0\.004, 0\.0065\]"
+    with pytest.raises(ValueError, match=outside):
+        rotor_db.select(mu, alpha, thrust_coefficient=0.007, hover_tip_mach=0.62)
+    with pytest.raises(ValueError, match=r"^hover_tip_mach .* = 0\.5 is outside the valid range \[0\.6, 0\.66\]"):
+        rotor_db.select(mu, alpha, thrust_coefficient=0.005, hover_tip_mach=0.5)
+    with pytest.raises(ValueError, match=r"thrust_coefficient: .* C_T axis \(0\.004 to 0\.0065, 3 values\).*db\.at"):
+        rotor_db.select(mu, alpha, hover_tip_mach=0.62)
+    with pytest.raises(ValueError, match=r"^thrust_coefficient .* = 0\.003 is outside"):
+        rotor_db.at(thrust_coefficient=0.003)
+    np.testing.assert_allclose(  # clamping clips onto the axis
+        rotor_db.select(mu, alpha, thrust_coefficient=0.009, hover_tip_mach=0.5, clamp=True),
+        rotor_db.select(mu, alpha, thrust_coefficient=C_T[-1], hover_tip_mach=M_H[0]),
+        rtol=1e-14,
+    )
+    select = eqx.filter_jit(lambda db, c: db.select(mu, alpha, thrust_coefficient=c, hover_tip_mach=0.62))
+    with pytest.raises(eqx.EquinoxRuntimeError, match="thrust_coefficient"):
+        select(rotor_db, 0.01)
+
+
+def test_a_database_without_a_c_t_axis_is_a_grid_of_one_c_t(bilinear_db):
+    db = eqx.tree_at(lambda d: d.thrust_coefficient, bilinear_db, jnp.asarray(0.005))
+    np.testing.assert_array_equal(db.select(0.15, 0.0, thrust_coefficient=0.005), db.select(0.15, 0.0))
+    one_node = r"^thrust_coefficient .* = 0\.006 is outside the valid range \[0\.005, 0\.005\]"
+    with pytest.raises(ValueError, match=one_node):
+        db.select(0.15, 0.0, thrust_coefficient=0.006)
+    with pytest.raises(ValueError, match="thrust_coefficient is unknown"):
+        bilinear_db.select(0.15, 0.0, thrust_coefficient=0.005)  # no aircraft: C_T is NaN
+
+
+def test_the_ground_mappings_selection_refuses_c_t_and_m_h_axes_and_says_how_to_slice(rotor_db):
+    from qsam_jax.spheres import _select
+
+    table = _select.energy_table(rotor_db.spl_db, rotor_db.complete)
+    with pytest.raises(ValueError, match=r"2 C_T / M_H grid axis\(es\) .*ground mapping .*db\.at\(thrust_coeff"):
+        _select.select_energy(rotor_db.mu, rotor_db.alpha_tpp, table, rotor_db.complete, rotor_db.drag_coefficient,
+                              jnp.array([0.15]), jnp.array([0.0]), method="bilinear", clamp=False)  # fmt: skip
+    with pytest.raises(ValueError, match=r"map_noise needs .* alone, .*a C_T axis \(0\.004 to 0\.0065, 3 values\) and "
+                                         r"a M_H axis .*db\.at\(thrust_coefficient=\.\.\., hover_tip_mach=\.\.\.\)"):
+        rotor_db.check_mu_alpha_only("map_noise")
+    # With the queries of both axes, select_energy gives the energies of select and their four state
+    # derivatives: the closed form's, as it is multilinear (its central differences are exact but for rounding).
+    mu, alpha, c_t, m_h = (jnp.asarray(q) for q in ROTOR_QUERIES)
+    axes = ((rotor_db.thrust_coefficient, c_t), (rotor_db.hover_tip_mach, m_h))
+    select_energy = jax.jit(_select.select_energy, static_argnames=("method", "clamp"))  # as ground calls it
+    energy, d_state, _, _ = select_energy(
+        rotor_db.mu, rotor_db.alpha_tpp, table, rotor_db.complete, rotor_db.drag_coefficient, mu, alpha,
+        method="bilinear", clamp=False, axes=axes,
+    )  # fmt: skip
+    np.testing.assert_allclose(energy, rotor_energy(*ROTOR_QUERIES), rtol=1e-12)
+    assert d_state.shape == (5, 4, *SPHERE)
+    for k, h in enumerate([1e-4, 1e-4, 1e-6, 1e-4]):
+        step = np.eye(4)[k][:, None] * h
+        slope = (rotor_energy(*(ROTOR_QUERIES + step)) - rotor_energy(*(ROTOR_QUERIES - step))) / (2 * h)
+        np.testing.assert_allclose(d_state[:, k], slope, rtol=1e-7)
