@@ -537,7 +537,9 @@ def _check_schema(dataset: xr.Dataset, where: str) -> None:
 
 
 def _span(axis) -> str:
-    """A grid axis as "first to last, n values"."""
+    """A grid axis as "first to last, n values" (its length alone when traced)."""
+    if not is_concrete(axis):
+        return f"{axis.shape[0]} values"
     values = np.asarray(axis)
     return f"{values[0]:g} to {values[-1]:g}, {values.size} values"
 

@@ -141,7 +141,7 @@ def completed(folder: pathlib.Path, manifest: dict) -> dict[Index, dict[str, np.
 
 
 def _holder_text() -> str:
-    started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
     return json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "started_utc": started}) + "\n"
 
 
@@ -158,7 +158,7 @@ def _refusal(path: pathlib.Path, holder: dict | None, why: str = "") -> BuildLoc
     if holder is None:
         who = "another process (it is writing its record)"
     else:
-        who = f"pid {holder.get('pid')} on host {holder.get('host')!r} (since {holder.get('started_utc')} UTC)"
+        who = f"pid {holder.get('pid')} on host {holder.get('host')!r} (since {holder.get('started_utc')})"
     return BuildLockedError(
         f"{path.parent} is being written by another build: {who} holds its lock {path}{why}. Two builds must not "
         f"write one parts folder: wait for that build to finish, or build to another path; if that build is no "
