@@ -303,9 +303,11 @@ def average_power_ordinate(
     gamma and R/S use `flight_path_angle` (`form`) and need the database's k_d; the inflow
     angles chi' = atan(lambda / (V cos alpha)) (eq 2.9) and chi'' (eq 2.11, 5.3, factor `k`) use
     momentum theory at its C_T and M_H. **Raises:** `ValueError` when the database lacks what
-    the ordinate needs (made without an aircraft: C_T, M_H and k_d are NaN).
+    the ordinate needs (made without an aircraft: C_T, M_H and k_d are NaN), or one with a C_T
+    or M_H axis (draw a slice, `db.at(...)`).
     """
     check_choice("ordinate", ordinate, ORDINATES)
+    db.check_mu_alpha_only("a P_av map")
     mu, alpha = np.meshgrid(as_numpy(db.mu), as_numpy(db.alpha_tpp), indexing="ij")
     if ordinate == "alpha_tpp":
         return np.rad2deg(alpha)

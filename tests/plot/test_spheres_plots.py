@@ -185,6 +185,18 @@ def test_ordinates_need_what_the_database_lacks():
         qs.plot.average_power_map(database(), "airspeed")
 
 
+def test_average_power_map_of_a_database_with_a_thrust_axis_asks_for_a_slice():
+    one = database()
+    spl = np.stack([one.spl_db, one.spl_db + 1.0], axis=2)  # (mu, alpha, C_T, psi, theta, band)
+    with_axis = qs.spheres.SphereDatabase.from_arrays(
+        mu=MU, alpha_tpp=ALPHA, psi=PSI, theta=THETA, band_hz=BANDS, spl_db=spl, radius_ft=550.0, aircraft=AH1,
+        thrust_coefficient=[0.005, 0.006],
+    )
+    with pytest.raises(ValueError, match=r"db.at\(thrust_coefficient=...\)"):
+        qs.plot.average_power_map(with_axis)
+    qs.plot.average_power_map(with_axis.at(thrust_coefficient=0.0055))
+
+
 # --- intersection loci --------------------------------------------------------------------------
 
 
