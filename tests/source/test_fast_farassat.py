@@ -157,10 +157,10 @@ def test_float32_sphere_band_levels_meet_the_float32_standard(sphere):
     @jax.jit
     def levels(pressure, window):
         lower, upper = (jnp.asarray(x, pressure.dtype) for x in (bands.lower_edge_hz, bands.upper_edge_hz))
-        return np.asarray(sound_pressure_level_db(band_mean_square(pressure, window, lower, upper)), np.float64)
+        return sound_pressure_level_db(band_mean_square(pressure, window, lower, upper))
 
     pressure, min_doppler = _fast_farassat.pressure_at_observers(*args32, n_t=n_t)
-    double, single = levels(expected[0], duration), levels(pressure, duration32)
+    double, single = (np.asarray(levels(*x), np.float64) for x in ((expected[0], duration), (pressure, duration32)))
     top = max(double.max(), single.max())
     difference = np.abs(single - double)
     assert np.max(difference[np.maximum(single, double) > top - 30.0]) < 0.1
