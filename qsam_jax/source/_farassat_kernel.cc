@@ -10,7 +10,9 @@
 //      grid 0 <= j < n_t, with the neighbours its three-point slopes need (the knots are sorted
 //      while M_r < 1, so that is one contiguous range and the result is unchanged);
 // then the C^1 cubic Hermite of each interval (`_interval_cubics`) is evaluated at the grid
-// points it holds, c_k <= j < c_{k+1}, a sequential merge, and summed over the sources.
+// points it holds, c_k <= j < c_{k+1} (a sequential merge: each interval writes a fixed kLanes
+// values from c_k on and the next one overwrites those past c_{k+1}), and summed over the
+// sources in their order. rsqrt is computed as 1 / sqrt (XLA's may differ by an ulp).
 
 #include <algorithm>
 #include <cmath>
@@ -161,8 +163,9 @@ __attribute__((noinline)) void observer_row(
     for (int64_t k = k_lo; k <= k_hi; ++k) {
       quadratic[k] = (T(3) * d[k] - T(2) * m[k] - m[k + 1]) / h[k];
       cubic[k] = (m[k] + m[k + 1] - T(2) * d[k]) / (h[k] * h[k]);
-      const int32_t gap = index[k + 1] - index[k];
-      narrow &= (gap >= 0) & (gap <= kLanes);
+      // 0 <= c_{k+1} - c_k <= kLanes, without signed overflow: a negative gap wraps to a large one.
+      const uint32_t gap = static_cast<uint32_t>(index[k + 1]) - static_cast<uint32_t>(index[k]);
+      narrow &= gap <= static_cast<uint32_t>(kLanes);
     }
     // The merge: interval k holds the grid points c_k <= j < c_{k+1}; of them, those in the
     // grid, begin <= j < end. Each interval writes its values from begin on in whole chunks of

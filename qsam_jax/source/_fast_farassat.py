@@ -10,8 +10,10 @@ merge as a loop, evaluating each interval's cubic at the grid points it holds (a
 
 The kernel performs the XLA path's floating-point operations in the same order (the observer
 constants, among them the exact split of the step ratio, are computed here by the XLA path's own
-functions), so float64 agrees with it to rounding (~1e-15 of the peak pressure) and float32
-keeps the reception times to ~1e-5 of a step as that path does. It is compiled without
+functions), so float64 agrees with it to rounding (measured: 1.5e-13 of the peak pressure on
+the default AH-1 sphere's inputs, where h = q_{k+1} - q_k of knot positions ~1e4 steps loses
+digits in both) and float32 keeps the reception times to ~1e-5 of a step as that path does
+(measured: 9e-6 of the peak pressure from the XLA float32 path). It is compiled without
 -ffast-math and with -ffp-contract=off (no fused multiply-adds the XLA path would not make
 either; -fno-math-errno and -fno-trapping-math only let sqrt, floor and ceil vectorise). It
 computes the pressure only at the source samples whose cubic reaches the window, plus the
