@@ -129,7 +129,7 @@ def _load() -> bool:
             warnings.warn(
                 f"qsam_jax: the compiled Farassat kernel is unavailable, using the slower XLA path: {error}",
                 RuntimeWarning,
-                stacklevel=3,
+                stacklevel=4,
             )
             return False
         _STATE.update(ready=True, library=library, path=path)
