@@ -344,7 +344,9 @@ def loading_noise(
     window_start = observer_time[0] - jnp.linalg.norm(observers, axis=-1) / sound_speed
     source_step = (source_time[-1] - source_time[0]) / (n_tau - 1)
     residual = source_time - (source_time[0] + source_step * jnp.arange(n_tau, dtype=source_time.dtype))
-    pressure, min_doppler = _pressure_at_observers(
+    from ._fast_farassat import pressure_at_observers  # the compiled kernel, else this module's XLA path
+
+    pressure, min_doppler = pressure_at_observers(
         observers, jnp.zeros_like(observers), window_start, window_step, source_time[0], source_step, residual,
         tuple(sources), sound_speed, n_t=n_t,
     )
@@ -377,7 +379,9 @@ def windowed_loading_noise(
     dtype = window_step.dtype
     sound_speed = jnp.asarray(sound_speed_ft_s, dtype)
     n_tau = position.shape[1]
-    pressure, min_doppler = _pressure_at_observers(
+    from ._fast_farassat import pressure_at_observers  # the compiled kernel, else this module's XLA path
+
+    pressure, min_doppler = pressure_at_observers(
         observers, reference, window_start, window_step, jnp.asarray(source_time_start, dtype),
         jnp.asarray(source_time_step, dtype), jnp.zeros(n_tau, dtype),
         (position, velocity, acceleration, force, force_rate), sound_speed, n_t=n_t,

@@ -121,6 +121,12 @@ def _where(manifest: dict, index: _parts.Index) -> str:
     )
 
 
+def _share_cores(threads: int) -> None:
+    """A spawned worker's OpenMP threads (the compiled Farassat kernel's): the cores split between
+    the workers, unless the user set OMP_NUM_THREADS; read when the kernel first loads, after this."""
+    os.environ.setdefault("OMP_NUM_THREADS", str(threads))
+
+
 @contextlib.contextmanager
 def _executor(workers: int, scheduler: str | None) -> Iterator[Executor | None]:
     """A Dask cluster's executor, `workers` spawned processes (JAX is not fork-safe), or None for this process."""
@@ -129,7 +135,10 @@ def _executor(workers: int, scheduler: str | None) -> Iterator[Executor | None]:
         with distributed.Client(scheduler) as client:
             yield client.get_executor()
     elif workers > 1:
-        executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        threads = max(1, (os.cpu_count() or 1) // workers)
+        executor = ProcessPoolExecutor(
+            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_share_cores, initargs=(threads,)
+        )
         try:
             yield executor
         except BaseException:

@@ -64,7 +64,9 @@ _SPHERE_CODE = ("source", "performance", "atmosphere")
 def _code_digest() -> str:
     """sha256 of the sphere-making code and of the aircraft's data file."""
     root = pathlib.Path(__file__).parents[1]
-    files = [path for package in _SPHERE_CODE for path in sorted((root / package).glob("*.py"))]
+    files = [
+        path for package in _SPHERE_CODE for pattern in ("*.py", "*.cc") for path in sorted((root / package).glob(pattern))
+    ]
     files.append(root / "data" / "aircraft" / f"{SMALL_AIRCRAFT}.toml")
     digest = hashlib.sha256()
     for path in files:
