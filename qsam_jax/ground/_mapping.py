@@ -24,15 +24,15 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import xarray as xr
+from jax.custom_derivatives import SymbolicZero
 from jaxtyping import Array, Bool, Float
 
 from .. import units
 from .._validation import check_choice, check_finite, check_range, is_concrete, refuse_if
-from ..atmosphere import _weighting, a_weighting_db, absorption_db_per_ft
+from ..atmosphere import absorption_db_per_ft
 from ..spheres import _select
 from ..trajectory import Trajectory
 from ._geometry import (
-    absorption_db,
     air_mass_ray,
     arrival_time,
     bubble_radius,
@@ -40,18 +40,17 @@ from ._geometry import (
     reception_duration,
     sphere_angles,
     sphere_axes,
-    spreading_db,
     tip_path_plane_tilt,
 )
 from ._histories import resample_cubic
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import AbstractObservers
-from ._sphere_lookup import selected_sphere_band_sum
+from ._adjoint import ray_vjp
+from ._ray import Weighting, band_weighting, received_band_sum
 
 WEIGHTINGS = ("A", "Z")
 EXPOSURES = ("arrival-spread", "revolution")
 _DB = 10.0 / math.log(10.0)  # 10 log10(x) = _DB ln(x)
-_A1000_FACTOR = 10.0 ** (-_weighting.A1000_DB / 10.0)  # the A-weighting's normalisation, as energy
 # Band centres the absorption model takes: ISO 9613-1's 50 Hz to 10 kHz nominal bands, to their
 # outer band edges (1/6 octave beyond the nominal centres).
 ABSORPTION_BANDS_HZ = (50.0 * 2.0 ** (-1 / 6), 10000.0 * 2.0 ** (1 / 6))
@@ -124,7 +123,7 @@ class _Sources(eqx.Module):
     half_flight: Float[Array, "*n 3"]
     mu: Float[Array, "*n"]
     alpha_tpp: Float[Array, "*n"]
-    valid: Bool[Array, "*n"]
+    weight: Float[Array, "*n"]  # 1 for a valid element, 0 for one that adds nothing (padding)
 
 
 def _sources(traj: Trajectory, dtype) -> _Sources:
@@ -141,39 +140,8 @@ def _sources(traj: Trajectory, dtype) -> _Sources:
         half_flight=(0.5 * duration * cast(traj.groundspeed_ft_s))[:, None] * heading,
         mu=cast(traj.mu),
         alpha_tpp=cast(traj.alpha_tpp),
-        valid=traj.valid,
+        weight=traj.valid.astype(dtype),
     )
-
-
-class _Weighting(eqx.Module):
-    """A band weighting as a factor on energy, 10^(W_b/10), as a function of the Doppler factor s.
-
-    Without a shift (`shifted` False) it is the constant `factor` per band. With one it is the
-    A-weighting's closed form (IEC 61672-1 eq E.6) at f_b s, squared into a product of ratios
-    of order one, (f^2/(f^2+f1^2))^2 (f^2/(f^2+f2^2)) (f^2/(f^2+f3^2)) (f4^2/(f^2+f4^2))^2 10^(-A1000/10),
-    which has no logarithm or exponential, stays in range in float32, and differentiates in s
-    without any table to gather from (a tabulated weighting made most of the gradient's cost).
-    """
-
-    factor: Float[Array, " n_band"]
-    band_hz_sq: Float[Array, " n_band"]
-    shifted: bool = eqx.field(static=True)
-
-    def __call__(self, doppler: Float[Array, ""]) -> Float[Array, " n_band"]:
-        if not self.shifted:
-            return self.factor
-        f2 = self.band_hz_sq * doppler**2
-        r1, r2, r3 = f2 / (f2 + _weighting.F1_HZ**2), f2 / (f2 + _weighting.F2_HZ**2), f2 / (f2 + _weighting.F3_HZ**2)
-        r4 = _weighting.F4_HZ**2 / (f2 + _weighting.F4_HZ**2)
-        return (r1 * r1) * r2 * r3 * (r4 * r4) * _A1000_FACTOR
-
-
-def _band_weighting(weighting: str, band_hz, doppler: bool, dtype) -> _Weighting:
-    """The weighting of `weighting` ("A" or "Z") at the band centres, shifted by the Doppler factor if `doppler`."""
-    band_hz = jnp.asarray(band_hz, dtype)
-    if weighting == "Z":
-        return _Weighting(jnp.ones_like(band_hz), band_hz**2, False)
-    return _Weighting(jnp.exp(a_weighting_db(band_hz).astype(dtype) / _DB), band_hz**2, doppler)
 
 
 class _Propagation(eqx.Module):
@@ -185,7 +153,7 @@ class _Propagation(eqx.Module):
     psi0: Float[Array, ""]
     theta: Float[Array, " n_theta"]
     absorption_db_per_ft: Float[Array, " n_band"]
-    weighting: _Weighting
+    weighting: Weighting
     exposure: str = eqx.field(static=True)
 
 
@@ -205,18 +173,9 @@ def _propagation(
         psi0=jnp.asarray(db.psi[0], dtype=dtype),
         theta=jnp.asarray(db.theta, dtype=dtype),
         absorption_db_per_ft=jnp.asarray(absorption, dtype=dtype),
-        weighting=_band_weighting(weighting, band_hz, doppler, dtype),
+        weighting=band_weighting(weighting, band_hz, doppler, dtype),
         exposure=exposure,
     )
-
-
-class _Sphere(eqx.Module):
-    """An element's selected sphere (band energies) and its derivatives with respect to the
-    state (mu, alpha_TPP) it was selected at (see `selected_sphere_band_sum`)."""
-
-    energy: Float[Array, "*n n_psi n_theta n_band"]
-    d_energy_d_state: Float[Array, "*n 2 n_psi n_theta n_band"]
-    state: Float[Array, "*n 2"]
 
 
 def _state_in_grid(name: str, x, grid, valid, *, clamp: bool, units: str = ""):
@@ -233,25 +192,194 @@ def _state_in_grid(name: str, x, grid, valid, *, clamp: bool, units: str = ""):
 
 
 def _received(
-    observer: Float[Array, "3"], source: _Sources, sphere: _Sphere, path: _Propagation
+    observer: Float[Array, "3"], source: _Sources, energy: Float[Array, "n_psi n_theta n_band"], path: _Propagation
 ) -> tuple[Float[Array, ""], Float[Array, ""], Float[Array, ""]]:
-    """(10^(SLA_n/10), t_obs, Delta t_n) of one element at one observer (steps 2-5 above)."""
+    """(10^(SLA_n/10), t_obs, Delta t_n) of one element at one observer (steps 2-5 above);
+    `_adjoint.ray_vjp` is its derivative."""
     ray = observer - source.centre
     rho = bubble_radius(ray, path.wind_mach)
     ray_air = air_mass_ray(ray, path.wind_mach, rho)
     psi, theta = sphere_angles(source.axes @ ray_air)
-    # Spreading (eq C.6) on the sum, absorption (eq C.7) and weighting per band, all as energy factors.
-    spreading = jnp.exp(spreading_db(rho, path.radius_ft) / _DB)
-    weighted = path.weighting(doppler_factor(path.wind_mach, ray_air, rho))
-    gains = weighted * jnp.exp(absorption_db(path.absorption_db_per_ft, rho) / _DB)
-    received = spreading * selected_sphere_band_sum(
-        sphere.energy, sphere.d_energy_d_state, sphere.state, path.psi0, path.theta, psi, theta, gains
+    # Spreading (eq C.6) on the sum, as an energy factor (R_s / rho)^2; absorption and weighting per band.
+    doppler = doppler_factor(path.wind_mach, ray_air, rho)
+    received = (path.radius_ft / rho) ** 2 * received_band_sum(
+        energy, path.psi0, path.theta, psi, theta, rho, doppler, path.absorption_db_per_ft, path.weighting
     )
     if path.exposure == "revolution":
         spread = source.duration_s
     else:
         spread = reception_duration(ray, source.half_flight, source.duration_s, path.wind_mach, path.sound_speed_ft_s)
     return received, arrival_time(source.source_time_s, rho, path.sound_speed_ft_s), spread
+
+
+class _Database(eqx.Module):
+    """The sphere database as the mapping reads it: every stored sphere in energy, the grid."""
+
+    table: Float[Array, "n_mu n_alpha n_psi n_theta n_band"]
+    mu: Float[Array, " n_mu"]
+    alpha_tpp: Float[Array, " n_alpha"]
+    present: Float[Array, "n_mu n_alpha"]  # 1 where complete (a float, to pass through custom_vjp)
+    drag_coefficient: Float[Array, ""]
+
+    def select(self, chunk: _Sources):
+        """(energies, d energies / d (mu, alpha_TPP)) of the spheres of `chunk`'s elements."""
+        energy, d_state, _, _ = _select.select_energy(
+            self.mu, self.alpha_tpp, self.table, self.present > 0, self.drag_coefficient, chunk.mu, chunk.alpha_tpp,
+            method="bilinear", clamp=True,
+        )
+        return energy, d_state
+
+
+def _pairs(fn, kinds: str):
+    """`fn` over (observers, elements): `kinds` has a letter per argument, "o" for one that
+    varies with the observer, "e" with the element, "p" with both (observer, element), "s"
+    for one shared by all."""
+    inner = tuple(0 if k in "ep" else None for k in kinds)
+    outer = tuple(0 if k in "op" else None for k in kinds)
+    return jax.vmap(jax.vmap(fn, in_axes=inner), in_axes=outer)
+
+
+def _exposure_primal(histories: bool, points, chunks: _Sources, db: _Database, path: _Propagation):
+    """The exposure sum_n 10^(SLA_n/10) Delta t_n (n_batches, observer_chunk) at the observer
+    batches `points` (n_batches, observer_chunk, 3) of the element chunks `chunks` (leading axis:
+    chunk), and with `histories` each ray's 10^(SLA_n/10) and t_obs (n_steps, n_batches,
+    observer_chunk, element_chunk)."""
+    at = _pairs(_received, "oees")
+
+    def step(total, chunk: _Sources):
+        energy, _ = db.select(chunk)
+
+        def batch(observers):
+            received, arrival, spread = at(observers, chunk, energy, path)
+            return (jnp.sum(chunk.weight * received * spread, axis=1), received, arrival)
+
+        dose, received, arrival = jax.lax.map(batch, points)
+        return total + dose, (received, arrival) if histories else None
+
+    dose, series = jax.lax.scan(step, jnp.zeros(points.shape[:2], points.dtype), chunks)
+    return (dose, *series) if histories else (dose,)
+
+
+_exposure = jax.custom_vjp(_exposure_primal, nondiff_argnums=(0,))
+
+
+def _exposure_fwd(histories, points, chunks, db, path):
+    primal = lambda tree: jax.tree.map(lambda p: p.value, tree, is_leaf=_is_primal)  # noqa: E731
+    # Which inputs are differentiated: a static mark (None or ()) in the residuals' structure.
+    marks = jax.tree.map(lambda p: () if p.perturbed else None, (points, chunks, db, path), is_leaf=_is_primal)
+    args = tuple(map(primal, (points, chunks, db, path)))
+    return _exposure_primal(histories, *args), (args, marks)
+
+
+def _is_primal(x) -> bool:
+    return isinstance(x, jax.custom_derivatives.CustomVJPPrimal)
+
+
+def _perturbed(marks) -> bool:
+    return any(m is not None for m in jax.tree.leaves(marks, is_leaf=lambda m: m is None or m == ()))
+
+
+def _exposure_bwd(histories, residuals, cotangents):
+    """Every input's cotangent in one pass over the rays: per element chunk, the spheres are
+    selected again (with their derivatives in the state) and each observer batch's rays are
+    recomputed once by `ray_vjp`, which sums each partial derivative over the bands with the
+    value; nothing of size observers x elements is kept."""
+    (points, chunks, db, path), marks = residuals
+    zero = lambda c, like: jnp.zeros_like(like) if isinstance(c, SymbolicZero) else c  # noqa: E731
+    dose_ct = zero(cotangents[0], jnp.zeros(points.shape[:2], points.dtype))
+    n_steps, element_chunk = chunks.weight.shape
+    series_shape = (n_steps, *points.shape[:2], element_chunk)
+    if histories:
+        received_ct, arrival_ct = (zero(c, jnp.zeros(series_shape, points.dtype)) for c in cotangents[1:])
+    else:
+        received_ct = arrival_ct = jnp.zeros(series_shape[:1] + (0,), points.dtype)
+    table_marks, path_marks = marks[2].table, marks[3]
+    sphere_data = table_marks is not None
+    band_constants = _perturbed((path_marks.absorption_db_per_ft, path_marks.weighting))
+    for name, mark in (("the sphere grid's psi", path_marks.psi0), ("the sphere grid's theta", path_marks.theta),
+                       ("db.mu", marks[2].mu), ("db.alpha_tpp", marks[2].alpha_tpp),
+                       ("the drag coefficient", marks[2].drag_coefficient)):
+        if mark is not None:
+            raise NotImplementedError(f"differentiating the ground mapping with respect to {name} is not supported")
+    vjp = _pairs(ray_vjp, "oeeeeeesppp")
+    read = _pairs(
+        lambda energy, psi, theta, rho, doppler, coefficient, weighting: received_band_sum(
+            energy, path.psi0, path.theta, psi, theta, rho, doppler, coefficient, weighting
+        ),
+        "epppp" + "ss",
+    )
+
+    def step(totals, xs):
+        chunk, received_bar, arrival_bar = xs
+        energy, d_state = db.select(chunk)
+        source = (chunk.centre, chunk.axes, chunk.duration_s, chunk.half_flight, energy, d_state)
+
+        def batch(sums, ys):
+            observers, dose_bar, received_b, arrival_b = ys
+            exposure_bar = dose_bar[:, None] * chunk.weight[None, :]
+            if not histories:
+                received_b = arrival_b = jnp.zeros_like(exposure_bar)
+            bars = vjp(observers, *source, path, exposure_bar, received_b, arrival_b)
+            element = {k: jnp.sum(bars[k], axis=0) for k in ("ray", "axes", "duration_s", "half_flight", "state",
+                                                               "source_time_s")}
+            shared = {k: jnp.sum(bars[k], axis=(0, 1)) for k in ("wind_mach", "sound_speed_ft_s", "radius_ft")}
+            if sphere_data or band_constants:
+                inputs = (bars["psi"], bars["theta"], bars["rho"], bars["doppler"])
+                _, pull = jax.vjp(lambda e, c, w: read(e, *inputs, c, w), energy, path.absorption_db_per_ft,
+                                  path.weighting)
+                shared["energy"], shared["absorption_db_per_ft"], shared["weighting"] = pull(bars["band_sum"])
+            sums = jax.tree.map(jnp.add, sums, (element, shared))
+            return sums, jnp.sum(bars["ray"], axis=1)
+
+        zeros = (
+            {"ray": jnp.zeros_like(chunk.centre), "axes": jnp.zeros_like(chunk.axes),
+             "duration_s": jnp.zeros_like(chunk.duration_s), "half_flight": jnp.zeros_like(chunk.half_flight),
+             "state": jnp.zeros((element_chunk, 2), points.dtype), "source_time_s": jnp.zeros_like(chunk.duration_s)},
+            {"wind_mach": jnp.zeros_like(path.wind_mach), "sound_speed_ft_s": jnp.zeros_like(path.sound_speed_ft_s),
+             "radius_ft": jnp.zeros_like(path.radius_ft)},
+        )
+        if sphere_data or band_constants:
+            zeros[1].update(energy=jnp.zeros_like(energy), absorption_db_per_ft=jnp.zeros_like(path.absorption_db_per_ft),
+                            weighting=jax.tree.map(jnp.zeros_like, path.weighting))
+        ys = (points, dose_ct, received_bar, arrival_bar) if histories else (points, dose_ct, dose_ct, dose_ct)
+        (element, shared), observer_bar = jax.lax.scan(batch, zeros, ys)
+        if sphere_data:
+            _, pull = jax.vjp(lambda t: eqx.tree_at(lambda d: d.table, db, t).select(chunk)[0], db.table)
+            shared["table"] = pull(shared.pop("energy"))[0]
+        else:
+            shared.pop("energy", None)
+        totals = jax.tree.map(jnp.add, totals, (observer_bar, shared))
+        return totals, element
+
+    shared_zeros = {"wind_mach": jnp.zeros_like(path.wind_mach), "sound_speed_ft_s": jnp.zeros_like(path.sound_speed_ft_s),
+                    "radius_ft": jnp.zeros_like(path.radius_ft)}
+    if sphere_data or band_constants:
+        shared_zeros.update(absorption_db_per_ft=jnp.zeros_like(path.absorption_db_per_ft),
+                            weighting=jax.tree.map(jnp.zeros_like, path.weighting))
+    if sphere_data:
+        shared_zeros["table"] = jnp.zeros_like(db.table)
+    xs = (chunks, received_ct, arrival_ct)
+    (observer_bar, shared), element = jax.lax.scan(step, (jnp.zeros_like(points), shared_zeros), xs)
+    chunks_bar = _Sources(
+        centre=-element["ray"], axes=element["axes"], source_time_s=element["source_time_s"],
+        duration_s=element["duration_s"], half_flight=element["half_flight"], mu=element["state"][..., 0],
+        alpha_tpp=element["state"][..., 1], weight=jnp.zeros_like(chunks.weight),
+    )
+    db_bar = jax.tree.map(jnp.zeros_like, db)
+    if sphere_data:
+        db_bar = eqx.tree_at(lambda d: d.table, db_bar, shared["table"])
+    path_bar = jax.tree.map(jnp.zeros_like, path)
+    path_bar = eqx.tree_at(
+        lambda p: (p.wind_mach, p.sound_speed_ft_s, p.radius_ft), path_bar,
+        (shared["wind_mach"], shared["sound_speed_ft_s"], shared["radius_ft"]),
+    )
+    if band_constants:
+        path_bar = eqx.tree_at(lambda p: (p.absorption_db_per_ft, p.weighting), path_bar,
+                               (shared["absorption_db_per_ft"], shared["weighting"]))
+    return observer_bar, chunks_bar, db_bar, path_bar
+
+
+_exposure.defvjp(_exposure_fwd, _exposure_bwd, symbolic_zeros=True)
 
 
 def _padded(tree, size: int):
@@ -288,55 +416,39 @@ def _map(
     dtype = traj.x_ft.dtype
     path = _propagation(db, traj, absorption, sound_speed, weighting, doppler, exposure)
     sources = _sources(traj, dtype)
-    n_obs, n_cp = points.shape[0], sources.valid.size
+    valid = traj.valid
+    n_obs, n_cp = points.shape[0], valid.size
     element_chunk, observer_chunk = min(element_chunk, n_cp), min(observer_chunk, n_obs)
     n_steps, n_batches = -(-n_cp // element_chunk), -(-n_obs // observer_chunk)
-    padded = _padded(sources, n_steps * element_chunk)
-    padded = eqx.tree_at(lambda s: s.valid, padded, padded.valid & (jnp.arange(padded.valid.size) < n_cp))
-    chunks = _split(padded, n_steps)
-    padded_points = _padded(points, n_batches * observer_chunk)
+    mu = _state_in_grid("traj.mu", sources.mu, db.mu, valid, clamp=clamp)
+    alpha = _state_in_grid("traj.alpha_tpp", sources.alpha_tpp, db.alpha_tpp, valid, clamp=clamp, units="rad")
+    stencil = _select.bilinear(db.mu, db.alpha_tpp, mu, alpha)
+    missing = jnp.any(~db.complete[stencil.mu_index, stencil.alpha_index] & (stencil.weight > 0) & valid[:, None])
+    mu = refuse_if(mu, missing, "traj needs spheres that the sphere database does not have (complete is False "
+                   "there: an unfinished build)")
+    sources = eqx.tree_at(lambda s: (s.mu, s.alpha_tpp), sources, (mu, alpha))
+    # Padding elements (copies of the last) carry no weight, padding observers are dropped.
+    chunks = _split(_padded(sources, n_steps * element_chunk), n_steps)
+    chunks = eqx.tree_at(lambda s: s.weight, chunks, chunks.weight * (jnp.arange(n_steps * element_chunk) < n_cp
+                                                                     ).reshape(n_steps, -1).astype(dtype))
+    batches = _split(_padded(points, n_batches * observer_chunk), n_batches)
     histories = n_time is not None
     # Every stored sphere in energy, once; the selection sums four of them per element.
-    table = _select.energy_table(db.spl_db.astype(dtype), db.complete)
-    mu_grid, alpha_grid = db.mu.astype(dtype), db.alpha_tpp.astype(dtype)
-
-    # Both loops are checkpointed: the gradient keeps one exposure vector per element chunk
-    # and recomputes the rest, so memory does not grow with observers x elements x bands
-    # (storing per-batch residuals in the inner loop was slower than recomputing them, and not
-    # checkpointing the element loop kept every chunk's spheres for no measurable gain).
-    @jax.checkpoint
-    def step(total, chunk: _Sources):
-        mu = _state_in_grid("traj.mu", chunk.mu, db.mu, chunk.valid, clamp=clamp)
-        alpha = _state_in_grid("traj.alpha_tpp", chunk.alpha_tpp, db.alpha_tpp, chunk.valid, clamp=clamp, units="rad")
-        energy, d_state, _, missing = _select.select_energy(
-            mu_grid, alpha_grid, table, db.complete, db.drag_coefficient.astype(dtype), mu, alpha,
-            method="bilinear", clamp=clamp,
-        )
-        energy = refuse_if(energy, missing, "traj needs spheres that the sphere database does not have (complete "
-                           "is False there: an unfinished build)")
-        energy = _Sphere(energy, d_state, jnp.stack([mu, alpha], axis=-1))
-
-        @jax.checkpoint
-        @jax.checkpoint
-        def at_observer(point):
-            received, arrival, spread = jax.vmap(_received, in_axes=(None, 0, 0, None))(point, chunk, energy, path)
-            dose = jnp.sum(jnp.where(chunk.valid, received * spread, 0.0))
-            return (dose, received, arrival) if histories else (dose,)
-
-        out = jax.lax.map(at_observer, padded_points, batch_size=observer_chunk)
-        return total + out[0], out[1:]
-
-    dose, series = jax.lax.scan(step, jnp.zeros(padded_points.shape[0], dtype), chunks)
-    sel = sound_exposure_level(dose[:n_obs])
+    spheres = _Database(
+        table=_select.energy_table(db.spl_db.astype(dtype), db.complete), mu=db.mu.astype(dtype),
+        alpha_tpp=db.alpha_tpp.astype(dtype), present=db.complete.astype(dtype),
+        drag_coefficient=jnp.asarray(db.drag_coefficient, dtype),
+    )
+    out = _exposure(histories, batches, chunks, spheres, path)
+    sel = sound_exposure_level(out[0].reshape(-1)[:n_obs])
     result = dict(sel_db=sel, sel_av_db=area_average_db(sel, area_weights), observers=obs, weighting=weighting)
     if not histories:
         return GroundNoise(**result, level_db=None, time_s=None, arrival_time_s=None, element_level_db=None)
 
-    def by_observer(a):  # (n_steps, n_obs_padded, element_chunk) -> (n_obs, n_cp)
-        return jnp.moveaxis(a, 0, 1).reshape(a.shape[1], -1)[:n_obs, :n_cp]
+    def by_observer(a):  # (n_steps, n_batches, observer_chunk, element_chunk) -> (n_obs, n_cp)
+        return jnp.transpose(a, (1, 2, 0, 3)).reshape(n_batches * observer_chunk, -1)[:n_obs, :n_cp]
 
-    received, arrival = map(by_observer, series)
-    valid = sources.valid
+    received, arrival = map(by_observer, out[1:])
     time_s = jnp.linspace(
         jnp.min(jnp.where(valid, arrival, jnp.inf)), jnp.max(jnp.where(valid, arrival, -jnp.inf)), n_time, dtype=dtype
     )

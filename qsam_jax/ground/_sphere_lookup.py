@@ -6,7 +6,6 @@ import math
 
 import jax
 import jax.numpy as jnp
-from jax.custom_derivatives import SymbolicZero
 from jaxtyping import Array, Float
 
 
@@ -52,65 +51,3 @@ def sphere_energy(
     """
     i0, i1, j0, w_psi, w_theta, _ = _cell(energy.shape[0], psi0, theta_grid, psi, theta)
     return _bilinear(energy, i0, i1, j0, w_psi, w_theta)[0]
-
-
-def _is_zero(tangent) -> bool:
-    return isinstance(tangent, SymbolicZero)
-
-
-@jax.custom_jvp
-def selected_sphere_band_sum(
-    energy: Float[Array, "n_psi n_theta n_band"],
-    d_energy_d_state: Float[Array, "2 n_psi n_theta n_band"],
-    state: Float[Array, "2"],
-    psi0: Float[Array, ""],
-    theta_grid: Float[Array, " n_theta"],
-    psi: Float[Array, ""],
-    theta: Float[Array, ""],
-    gains: Float[Array, " n_band"],
-) -> Float[Array, ""]:
-    """sum_b gains_b E_b(psi, theta): the band energies of a sphere selected at the state
-    (mu, alpha_TPP) = `state`, read by `sphere_energy`, each times its propagation gain, summed;
-    with a derivative that needs no scatter.
-
-    `energy` is the selected sphere taken as constant in `state` (its tangent may only come
-    from the database's levels), `d_energy_d_state` its derivatives with respect to mu and
-    alpha_TPP (leading axis: a trailing one made the gradient copy every gathered pair). The
-    derivative with respect to `state` is the same bilinear reading of `d_energy_d_state`, with
-    respect to (psi, theta) the slopes of the bilinear cell, and each is one sum over the bands
-    formed with the value. So reverse mode multiplies scalars, instead of transposing the gathers
-    into scatter-adds into every element's sphere (which dominated the mapping's gradient) or
-    keeping every band's slopes for the transpose to reduce one input at a time.
-    Differentiating with respect to the sphere data (the `energy` tangent) still transposes to a
-    scatter-add. First order only: the rule takes `d_energy_d_state` as exact, so second
-    derivatives with respect to the state (Hessians) are not supported.
-    """
-    return jnp.sum(sphere_energy(energy, psi0, theta_grid, psi, theta) * gains)
-
-
-def _selected_sphere_band_sum_jvp(primals, tangents):
-    energy, d_state, _, psi0, theta_grid, psi, theta, gains = primals
-    e_dot, _, state_dot, psi0_dot, grid_dot, psi_dot, theta_dot, gains_dot = tangents
-    if not (_is_zero(psi0_dot) and _is_zero(grid_dot)):
-        raise NotImplementedError("differentiating with respect to the sphere's (psi, theta) grid is not supported")
-    i0, i1, j0, w_psi, w_theta, dw_theta = _cell(energy.shape[0], psi0, theta_grid, psi, theta)
-    bands, (c00, c01, c10, c11) = _bilinear(energy, i0, i1, j0, w_psi, w_theta)
-    value = jnp.sum(bands * gains)
-    tangent = jnp.zeros_like(value)
-    if not _is_zero(psi_dot):
-        slope = (energy.shape[0] / (2.0 * math.pi)) * ((1.0 - w_theta) * (c10 - c00) + w_theta * (c11 - c01))
-        tangent = tangent + jnp.sum(slope * gains) * psi_dot
-    if not _is_zero(theta_dot):
-        slope = (1.0 - w_psi) * (c01 - c00) + w_psi * (c11 - c10)
-        tangent = tangent + dw_theta * jnp.sum(slope * gains) * theta_dot
-    if not _is_zero(state_dot):
-        for k in range(2):
-            tangent = tangent + jnp.sum(_bilinear(d_state[k], i0, i1, j0, w_psi, w_theta)[0] * gains) * state_dot[k]
-    if not _is_zero(e_dot):
-        tangent = tangent + jnp.sum(_bilinear(e_dot, i0, i1, j0, w_psi, w_theta)[0] * gains)
-    if not _is_zero(gains_dot):
-        tangent = tangent + jnp.sum(bands * gains_dot)
-    return value, tangent
-
-
-selected_sphere_band_sum.defjvp(_selected_sphere_band_sum_jvp, symbolic_zeros=True)

@@ -335,7 +335,7 @@ def test_bands_outside_the_absorption_model_are_refused(element):
 
 def test_the_doppler_shifted_a_weighting_is_iec_61672s_closed_form():
     """The mapping's energy factor 10^(A(f s)/10), a rational function of (f s)^2, is A(f s) of eq E.6."""
-    from qsam_jax.ground._mapping import _band_weighting
+    from qsam_jax.ground._ray import band_weighting as _band_weighting
 
     bands = qs.atmosphere.third_octave_bands(50.0, 10000.0).center_hz
     weighting = _band_weighting("A", bands, True, jnp.float64)
@@ -345,46 +345,3 @@ def test_the_doppler_shifted_a_weighting_is_iec_61672s_closed_form():
     calm = _band_weighting("A", bands, False, jnp.float64)
     np.testing.assert_allclose(10 * np.log10(np.asarray(calm(jnp.asarray(1.3)))), qs.atmosphere.a_weighting_db(bands),
                                atol=1e-12)  # no shift: the weighting at the band centres
-
-
-def test_reading_a_selected_sphere_differentiates_like_interpolating_the_selection():
-    """selected_sphere_band_sum's custom derivative equals autodiff of select-then-interpolate (in
-    psi, theta, mu and alpha_TPP, the sphere data and the gains) away from cell edges."""
-    from qsam_jax.ground._sphere_lookup import selected_sphere_band_sum
-    from qsam_jax.spheres import _select
-
-    rng = np.random.default_rng(5)
-    spl = 90.0 + 10.0 * rng.random((3, 3, PSI.size, THETA.size, BANDS.size))
-    db = qs.spheres.SphereDatabase.from_arrays(
-        mu=np.array([0.1, 0.2, 0.3]), alpha_tpp=np.array([-0.1, 0.0, 0.1]), psi=PSI, theta=THETA, band_hz=BANDS,
-        spl_db=spl, radius_ft=R0,
-    )
-    psi0, grid = db.psi[0], db.theta
-
-    def plain(spl_db, mu, alpha, psi, theta):
-        table = _select.energy_table(spl_db, db.complete)
-        stencil = _select.bilinear(db.mu, db.alpha_tpp, mu[None], alpha[None])
-        sphere = jnp.einsum("k,k...->...", stencil.weight[0], table[stencil.mu_index[0], stencil.alpha_index[0]])
-        return jnp.sum(ground.sphere_energy(sphere, psi0, grid, psi, theta) * jnp.array([1.0, 2.0, 3.0]))
-
-    def summed(spl_db, mu, alpha, psi, theta, gains):  # the band sum with its own derivative
-        table = _select.energy_table(spl_db, db.complete)
-        energy, d_state, _, _ = _select.select_energy(
-            db.mu, db.alpha_tpp, table, db.complete, db.drag_coefficient, mu[None], alpha[None],
-            method="bilinear", clamp=False,
-        )
-        return selected_sphere_band_sum(energy[0], d_state[0], jnp.stack([mu, alpha]), psi0, grid, psi, theta, gains)
-
-    args = (db.spl_db, jnp.asarray(0.17), jnp.asarray(0.03), jnp.asarray(2.0), jnp.asarray(-0.7))
-    want = jax.grad(plain, argnums=range(5))(*args)
-    gains = jnp.array([1.0, 2.0, 3.0])
-    assert float(summed(*args, gains)) == pytest.approx(float(plain(*args)), rel=1e-13)
-    *got, d_gains = jax.grad(summed, argnums=range(6))(*args, gains)
-    for one, expected in zip(got, want):
-        np.testing.assert_allclose(one, expected, rtol=1e-11, atol=1e-300)
-    bands = ground.sphere_energy(
-        _select.select_energy(db.mu, db.alpha_tpp, _select.energy_table(db.spl_db, db.complete), db.complete,
-                              db.drag_coefficient, args[1][None], args[2][None], method="bilinear", clamp=False)[0][0],
-        psi0, grid, args[3], args[4],
-    )
-    np.testing.assert_allclose(d_gains, bands, rtol=1e-13)
