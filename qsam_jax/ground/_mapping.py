@@ -25,7 +25,7 @@ import jax.numpy as jnp
 import numpy as np
 import xarray as xr
 from jax.custom_derivatives import SymbolicZero
-from jaxtyping import Array, Bool, Float
+from jaxtyping import Array, Float
 
 from .. import units
 from .._validation import check_choice, check_finite, check_range, is_concrete, refuse_if
@@ -260,6 +260,8 @@ def _exposure_primal(histories: bool, points, chunks: _Sources, db: _Database, p
     return (dose, *series) if histories else (dose,)
 
 
+# Reverse mode by hand (`_exposure_bwd`): autodiff of the ray linearised per band and kept (or
+# recomputed under nested checkpoints, as before) cost 5-7x the forward pass.
 _exposure = jax.custom_vjp(_exposure_primal, nondiff_argnums=(0,))
 
 
@@ -577,9 +579,12 @@ def map_noise(
     **Returns:** a `GroundNoise`, in the trajectory's float dtype (a float32 trajectory maps
     in float32; the sphere data and observers are cast to it).
 
-    **Cost:** observers x elements x bands work, in chunks; the gradient recomputes each
-    chunk instead of storing it, so its memory does not grow with that product (about 1 GB
-    peak for the default plane and a 600-element approach with 24 bands).
+    **Cost:** observers x elements x bands work, in chunks. Reverse mode (`jax.grad`) uses a
+    hand-written derivative (`_adjoint.ray_vjp`): the backward pass selects each chunk's
+    spheres again and recomputes each ray once, with every partial derivative summed over the
+    bands in the same pass, so its memory does not grow with that product (under 1 GB peak
+    for the default plane and a 600-element approach with 24 bands). Forward mode (`jax.jvp`,
+    `jax.jacfwd`) is not supported; second derivatives neither.
 
     **Semantics** (our reading where the seed is silent):
 

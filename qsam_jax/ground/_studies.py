@@ -9,6 +9,7 @@ function over the cases (`jax.lax.map`), not one compilation per approach.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import equinox as eqx
 import jax
@@ -18,11 +19,11 @@ from tqdm.auto import tqdm
 from jaxtyping import Array, ArrayLike, Float
 
 from .. import performance, units
-from .._validation import check_choice, check_range
+from .._validation import check_choice, check_range, is_concrete
 from ..aircraft._rotorcraft import Rotorcraft
 from ..trajectory import STRATEGIES, Segment, build, wind_state
 from ..trajectory._build import END_X_FT
-from ._mapping import GroundNoise, map_noise
+from ._mapping import GroundNoise, _check_absorption_bands, map_noise
 from ._observers import AbstractObservers, ObserverPlane
 
 # Observers of a sweep when none are given: the seed's plane (Fig. 5.8) at 4 x its spacing
@@ -83,6 +84,58 @@ def _check_in_grid(db, mu, alpha_tpp, what: str) -> None:
                 f"case {tuple(int(k) for k in i)} of the sweep: the {what} has {name} = {shown[0]}, outside the sphere "
                 f"database's grid {shown[1]}; narrow the sweep or use a database that covers it"
             )
+
+
+class _SweepOptions(NamedTuple):
+    """The static (hashable) options of a sweep: equal options reuse one compilation."""
+
+    end_x_ft: float
+    landing_x_ft: float
+    counts: tuple[int, ...]
+    strategy: str
+    wind_kt: float | None  # shared by every case, else None (traced per case)
+    batch_size: int
+    progress: bool
+    map_kwargs: tuple
+
+
+_PROGRESS: list = []  # the progress bar of the sweep running now (innermost last), for the callback
+
+
+def _advance(_) -> None:
+    if _PROGRESS and _PROGRESS[-1] is not None:
+        _PROGRESS[-1].update(1)
+
+
+@eqx.filter_jit
+def _sweep(static: _SweepOptions, cases, db, ac, obs):
+    """SEL (n_cases, n_obs) and SEL_av (n_cases,) of every case, one compiled map over the cases.
+
+    Module level, so that calls with the same options and shapes reuse the compilation: the
+    database (levels and grid), aircraft and observers are traced arguments, and it is
+    differentiable with respect to them as `map_noise` is (e.g. the levels `db.spl_db`).
+    """
+    kwargs = dict(static.map_kwargs)
+
+    def one(case):
+        gamma_c, speed_c, wind_c, level_c, descent_c = case
+        traj = build(
+            ac,
+            [Segment(0.0, level_c), Segment(gamma_c, descent_c)],
+            static.end_x_ft,
+            None,
+            speed_c,
+            wind_c if static.wind_kt is None else static.wind_kt,
+            static.strategy,
+            landing_x_ft=static.landing_x_ft,
+            element_counts=static.counts,
+        )
+        noise = map_noise(db, traj, obs, n_time=None, **kwargs)
+        if static.progress:
+            jax.debug.callback(_advance, noise.sel_av_db)
+        return noise.sel_db, noise.sel_av_db
+
+    return jax.lax.map(one, cases, batch_size=static.batch_size)
 
 
 def sel_av_map(
@@ -185,42 +238,28 @@ def sel_av_map(
         counts.append(int(np.ceil(np.max(duration) / float(ac.revolution_period_s))) + 1)
     for state, what in zip(states, ("level entry", "descent")):
         _check_in_grid(db, np.asarray(state.mu), np.asarray(state.alpha_tpp), what)
+    if map_kwargs.get("absorption", True):  # map_noise sees a traced db in the sweep: check its bands here
+        _check_absorption_bands(db.band_hz)
 
     # A wind shared by every case stays a Python float, so that calm air keeps build's closed
     # forms and map_noise's unshifted A-weighting; otherwise it is one more traced input.
     uniform_wind = bool(np.all(wind == wind.flat[0]))
     cases = tuple(jnp.asarray(a.ravel(), dtype=float) for a in (gamma, speed_kt, wind, level_ft, descent_ft))
 
-    # Only the levels are traced: the grid's coordinates stay concrete for map_noise's checks.
-    @eqx.filter_jit
-    def sweep(cases, spl_db, ac, obs):
-        levels = eqx.tree_at(lambda d: d.spl_db, db, spl_db)
-
-        def one(case):
-            gamma_c, speed_c, wind_c, level_c, descent_c = case
-            traj = build(
-                ac,
-                [Segment(0.0, level_c), Segment(gamma_c, descent_c)],
-                end_x_ft,
-                None,
-                speed_c,
-                float(wind.flat[0]) if uniform_wind else wind_c,
-                strategy,
-                landing_x_ft=landing_x_ft,
-                element_counts=tuple(counts),
-            )
-            noise = map_noise(levels, traj, obs, n_time=None, **map_kwargs)
-            if bar is not None:
-                jax.debug.callback(lambda _: bar.update(1), noise.sel_av_db)
-            return noise.sel_db, noise.sel_av_db
-
-        return jax.lax.map(one, cases, batch_size=batch_size)
-
+    # The wind is a Python float in the static options when every case shares it, else traced.
+    static = _SweepOptions(
+        end_x_ft=float(end_x_ft), landing_x_ft=float(landing_x_ft), counts=tuple(counts), strategy=strategy,
+        wind_kt=float(wind.flat[0]) if uniform_wind else None, batch_size=int(batch_size), progress=bool(progress),
+        map_kwargs=tuple(sorted(map_kwargs.items())),
+    )
     bar = tqdm(total=mu.size, desc="sel_av_map", unit="approach") if progress else None
+    _PROGRESS.append(bar)
     try:
-        sel, sel_av = sweep(cases, db.spl_db, ac, obs)
-        jax.block_until_ready(sel_av)
+        sel, sel_av = _sweep(static, cases, db, ac, obs)
+        if is_concrete(sel_av):  # not under a transformation (jax.grad of the sweep)
+            jax.block_until_ready(sel_av)
     finally:
+        _PROGRESS.pop()
         if bar is not None:
             bar.close()
     weighting = map_kwargs.get("weighting", "A")

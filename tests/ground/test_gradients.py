@@ -92,6 +92,32 @@ def test_sel_av_gradient_in_the_sphere_data(ah1):
     assert float(jnp.sum(grad)) == pytest.approx(1.0, abs=1e-9)
 
 
+def test_gradient_through_the_time_histories_and_observer_positions(ah1):
+    """The hand-written derivative carries cotangents of each element's level and arrival time
+    (eq C.8) and of the observers' positions: a directional derivative of an objective built
+    from the histories, in a headwind, matches a central difference."""
+    db = database(directional_spl())
+    traj = qs.trajectory.build(ah1, segments(-6.0, 0.05), end_x_ft=-500.0, end_airspeed_kt=60.0)
+    # off the track's vertical plane, where psi = 0 or 180 deg lies on a node of the sphere grid (a kink)
+    points = jnp.array([[-300.0, 200.0, 0.0], [500.0, -700.0, 5.0], [0.0, 37.0, 0.0]])
+
+    def objective(z_offset, wind_ft_s, points):
+        moved = eqx.tree_at(lambda t: (t.z_ft, t.wind_ft_s), traj, (traj.z_ft + z_offset, wind_ft_s))
+        noise = ground.map_noise(db, moved, ground.observers(points), n_time=32)
+        weights = (jnp.arange(noise.element_level_db.size) % 7).reshape(noise.element_level_db.shape).astype(float)
+        valid = moved.valid[None, :]
+        return jnp.sum(jnp.where(valid, 1e-3 * weights * (noise.element_level_db + noise.arrival_time_s), 0.0))
+
+    value_and_grad = jax.jit(jax.value_and_grad(objective, argnums=(0, 1, 2)))
+    x = (jnp.asarray(0.0), jnp.asarray(25.0), points)
+    grads = value_and_grad(*x)[1]
+    direction = (jnp.asarray(0.7), jnp.asarray(-0.4), jnp.asarray(np.random.default_rng(4).normal(size=points.shape)))
+    along = lambda t: value_and_grad(*(a + t * d for a, d in zip(x, direction)))[0]  # noqa: E731
+    fd = central_difference(along, 0.0, step=1e-5)
+    exact = sum(jnp.vdot(g, d) for g, d in zip(grads, direction))
+    np.testing.assert_allclose(exact, fd, rtol=1e-6)
+
+
 @pytest.mark.slow
 def test_gradient_memory_is_bounded_by_chunking():
     """The gradient of the default plane (10,658 observers) x 150 elements x 24 bands in a fresh

@@ -105,3 +105,37 @@ def test_bad_sweeps_are_refused_before_mapping(db, ah1):
         ground.sel_av_map(db, ah1, 0.16, gamma_deg=-6.0, n_time=64)
     with pytest.raises(ValueError, match="batch_size"):
         ground.sel_av_map(db, ah1, 0.16, gamma_deg=-6.0, batch_size=0)
+
+
+def test_repeated_sweeps_reuse_the_compiled_map_and_differentiate(db, ah1, monkeypatch):
+    """A second sweep of the same shapes and options, even with other levels, traces (compiles)
+    nothing again (counted as optax's test_utils counts traces), and jax.grad of SEL_av with
+    respect to the levels goes through the sweep: it matches a central difference."""
+    import equinox as eqx
+    import jax
+    import jax.numpy as jnp
+
+    from qsam_jax.ground import _studies
+    from tests.helpers import central_difference
+
+    traces = []
+
+    def counted(*args, **kwargs):
+        traces.append(1)  # runs while `_sweep` is traced, not when it is called compiled
+        return ground.map_noise(*args, **kwargs)
+
+    monkeypatch.setattr(_studies, "map_noise", counted)
+    mu = _mu_of(ah1, 73.0)
+
+    def sweep(levels):
+        return ground.sel_av_map(eqx.tree_at(lambda d: d.spl_db, db, levels), ah1, mu, gamma_deg=-6.0, obs=PLANE)
+
+    first = sweep(db.spl_db)
+    again = sweep(db.spl_db + 1.0)
+    assert len(traces) == 1
+    np.testing.assert_allclose(again.sel_av_db, first.sel_av_db + 1.0, atol=1e-9)  # levels 1 dB up: SEL_av too
+    value = lambda levels: sweep(levels).sel_av_db  # noqa: E731
+    grad = jax.grad(value)(jnp.asarray(db.spl_db))
+    direction = jnp.asarray(np.random.default_rng(2).normal(size=db.spl_db.shape))
+    fd = central_difference(lambda t: value(db.spl_db + t * direction), 0.0, step=1e-4)
+    np.testing.assert_allclose(jnp.vdot(grad, direction), fd, rtol=1e-6)
