@@ -118,6 +118,18 @@ def test_gradient_through_the_time_histories_and_observer_positions(ah1):
     np.testing.assert_allclose(exact, fd, rtol=1e-6)
 
 
+def test_sel_av_gradient_in_the_atmosphere(ah1):
+    """d SEL_av / d (temperature, humidity) through the absorption coefficients (eq C.7), the
+    band constants of the hand-written derivative, against central differences."""
+    db = database(directional_spl())
+    traj = qs.trajectory.build(ah1, segments(-6.0, 0.05), end_x_ft=-500.0, end_airspeed_kt=60.0)
+
+    def sel_av(air):
+        return ground.map_noise(db, traj, PLANE, n_time=None, temperature_c=air[0], relative_humidity=air[1]).sel_av_db
+
+    assert_matches_central_differences(jax.jit(jax.value_and_grad(sel_av)), jnp.array([15.0, 40.0]))
+
+
 @pytest.mark.slow
 def test_gradient_memory_is_bounded_by_chunking():
     """The gradient of the default plane (10,658 observers) x 150 elements x 24 bands in a fresh
