@@ -612,6 +612,7 @@ def map_noise(
         raise TypeError(f"traj = {traj!r} is not a qsam_jax.trajectory.Trajectory")
     if not isinstance(obs, AbstractObservers):
         raise TypeError(f"obs = {obs!r} is not an ObserverPlane or observers(...)")
+    db.check_mu_alpha_only("map_noise")  # the elements' states have no C_T or M_H
     if n_time is not None and (not isinstance(n_time, (int, np.integer)) or n_time < 2):
         raise ValueError(f"n_time = {n_time!r} must be an integer >= 2, or None to skip the time histories")
     observer_chunk = _checked_chunk("observer_chunk", observer_chunk)

@@ -305,6 +305,12 @@ def test_bad_trajectories_are_refused(uniform, element, ah1):
                        r"alpha_tpp in \[-28.65, 28.65\] deg"):
         ground.map_noise(narrow, element, FAR, n_time=None)
     ground.map_noise(narrow, element, FAR, n_time=None, clamp=True)
+    thrust_axis = qs.spheres.SphereDatabase.from_arrays(
+        mu=np.array([0.0, 0.5]), alpha_tpp=np.array([-0.5, 0.5]), psi=PSI, theta=THETA, band_hz=BANDS,
+        spl_db=np.full((2, 2, 2, PSI.size, THETA.size, BANDS.size), L0), radius_ft=R0, thrust_coefficient=[0.004, 0.006],
+    )
+    with pytest.raises(ValueError, match=r"map_noise needs .* db.at\(thrust_coefficient=...\)"):
+        ground.map_noise(thrust_axis, element, FAR, n_time=None)
     high = ground.observers(np.array([[0.0, 0.0, 400.0]]))
     with pytest.raises(ValueError, match="at or below an observer"):
         ground.map_noise(uniform, element, high, n_time=None)
