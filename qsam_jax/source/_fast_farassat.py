@@ -103,6 +103,9 @@ def _build(compiler: list[str], path: pathlib.Path) -> None:
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode:
             raise RuntimeError(f"`{' '.join(command)}` failed:\n{done.stderr[-2000:]}")
+        # mkstemp made it 0600 and the linker only adds execute bits: make the library readable
+        # by whoever may read the cache folder, as an installed shared library is.
+        os.chmod(temporary, 0o755)
         os.replace(temporary, path)
     finally:
         if os.path.exists(temporary):

@@ -8,6 +8,9 @@ maximum, 0.05 dB within 60 dB).
 """
 
 import math
+import pathlib
+import stat
+import subprocess
 import warnings
 
 import jax
@@ -249,3 +252,20 @@ def test_the_library_name_depends_on_the_cpu_and_the_flags(monkeypatch):
     monkeypatch.setattr(_fast_farassat, "_FLAGS", (*_fast_farassat._FLAGS, "-DANOTHER"))
     assert len({here, elsewhere, _fast_farassat._library_path(compiler)}) == 3
     assert here.parent == cache_dir() / "native" and here.name.startswith("farassat_kernel_")
+
+
+def test_a_built_library_is_readable_like_an_installed_one(monkeypatch, tmp_path):
+    """The library is written under a temporary name from `mkstemp` (mode 0600) and renamed: it
+    ends up 0755, readable by other users of a shared cache, and no temporary file is left."""
+
+    def link(command, **_):  # stands in for the compiler: writes the output as a linker would
+        target = pathlib.Path(command[command.index("-o") + 1])
+        target.write_bytes(b"\x7fELF")
+        target.chmod(target.stat().st_mode | 0o111)
+        return subprocess.CompletedProcess(command, 0, "", "")
+
+    monkeypatch.setattr(_fast_farassat.subprocess, "run", link)
+    path = tmp_path / "native" / "farassat_kernel_test.so"
+    _fast_farassat._build(["c++"], path)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o755
+    assert [p.name for p in path.parent.iterdir()] == [path.name]
