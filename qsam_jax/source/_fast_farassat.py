@@ -199,10 +199,13 @@ def pressure_at_observers(
 
     Pressure (Pa, n_obs x n_t) at t_j = window_start + j window_step + |x - reference| / c, and
     the least 1 - M_r of each source over all observers. Falls back to the XLA path where the
-    kernel is unavailable (module docstring); float32 and float64 only.
+    kernel is unavailable (module docstring) or JAX's default backend is not the CPU; the kernel
+    takes float32 and float64 only.
     """
     arrays = (observers, reference, window_start, window_step, source_time_start, source_time_step,
               source_time_residual, tuple(sources), sound_speed)
-    if jnp.dtype(jnp.result_type(observers)) not in _TARGETS or not native_available():
+    # The FFI targets are registered for the CPU only: on a GPU or TPU backend, the XLA path.
+    on_cpu = jax.default_backend() == "cpu"
+    if jnp.dtype(jnp.result_type(observers)) not in _TARGETS or not on_cpu or not native_available():
         return _farassat._pressure_at_observers(*arrays, n_t=n_t)
     return _native_jit(*arrays, n_t)

@@ -269,3 +269,17 @@ def test_a_built_library_is_readable_like_an_installed_one(monkeypatch, tmp_path
     _fast_farassat._build(["c++"], path)
     assert stat.S_IMODE(path.stat().st_mode) == 0o755
     assert [p.name for p in path.parent.iterdir()] == [path.name]
+
+
+def test_on_another_backend_the_xla_path_is_used(monkeypatch):
+    """The FFI targets exist for the CPU only: with a GPU as JAX's default backend the kernel is
+    not called (lowering it there would fail), the XLA path is."""
+
+    def refuse(*_):
+        raise AssertionError("the CPU kernel was called on a GPU backend")
+
+    monkeypatch.setattr(_fast_farassat, "_native_jit", refuse)
+    monkeypatch.setattr(_fast_farassat.jax, "default_backend", lambda: "gpu")
+    args, n_t = random_dipoles(10, n_obs=2, n_src=1, n_tau=60, n_t=64)
+    fallback = _fast_farassat.pressure_at_observers(*args, n_t=n_t)
+    np.testing.assert_array_equal(fallback[0], _pressure_at_observers(*args, n_t=n_t)[0])
