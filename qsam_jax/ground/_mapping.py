@@ -304,6 +304,15 @@ def _exposure_bwd(histories, residuals, cotangents):
         if mark is not None:
             raise NotImplementedError(f"differentiating the ground mapping with respect to {name} is not supported")
     vjp = _pairs(ray_vjp, "oeeeeeesppp")
+
+    def shared_zeros(**more):
+        """Zero sums of the cotangents shared by every ray (the medium's; the band constants' and
+        the sphere data's, named by `more`, where they are differentiated)."""
+        zeros = {"wind_mach": path.wind_mach, "sound_speed_ft_s": path.sound_speed_ft_s, "radius_ft": path.radius_ft}
+        if sphere_data or band_constants:
+            zeros.update(absorption_db_per_ft=path.absorption_db_per_ft, weighting=path.weighting, **more)
+        return jax.tree.map(jnp.zeros_like, zeros)
+
     read = _pairs(
         lambda energy, psi, theta, rho, doppler, coefficient, weighting: received_band_sum(
             energy, path.psi0, path.theta, psi, theta, rho, doppler, coefficient, weighting
@@ -337,12 +346,8 @@ def _exposure_bwd(histories, residuals, cotangents):
             {"ray": jnp.zeros_like(chunk.centre), "axes": jnp.zeros_like(chunk.axes),
              "duration_s": jnp.zeros_like(chunk.duration_s), "half_flight": jnp.zeros_like(chunk.half_flight),
              "state": jnp.zeros((element_chunk, 2), points.dtype), "source_time_s": jnp.zeros_like(chunk.duration_s)},
-            {"wind_mach": jnp.zeros_like(path.wind_mach), "sound_speed_ft_s": jnp.zeros_like(path.sound_speed_ft_s),
-             "radius_ft": jnp.zeros_like(path.radius_ft)},
+            shared_zeros(energy=energy),
         )
-        if sphere_data or band_constants:
-            zeros[1].update(energy=jnp.zeros_like(energy), absorption_db_per_ft=jnp.zeros_like(path.absorption_db_per_ft),
-                            weighting=jax.tree.map(jnp.zeros_like, path.weighting))
         ys = (points, dose_ct, received_bar, arrival_bar) if histories else (points, dose_ct, dose_ct, dose_ct)
         (element, shared), observer_bar = jax.lax.scan(batch, zeros, ys)
         if sphere_data:
@@ -353,15 +358,9 @@ def _exposure_bwd(histories, residuals, cotangents):
         totals = jax.tree.map(jnp.add, totals, (observer_bar, shared))
         return totals, element
 
-    shared_zeros = {"wind_mach": jnp.zeros_like(path.wind_mach), "sound_speed_ft_s": jnp.zeros_like(path.sound_speed_ft_s),
-                    "radius_ft": jnp.zeros_like(path.radius_ft)}
-    if sphere_data or band_constants:
-        shared_zeros.update(absorption_db_per_ft=jnp.zeros_like(path.absorption_db_per_ft),
-                            weighting=jax.tree.map(jnp.zeros_like, path.weighting))
-    if sphere_data:
-        shared_zeros["table"] = jnp.zeros_like(db.table)
     xs = (chunks, received_ct, arrival_ct)
-    (observer_bar, shared), element = jax.lax.scan(step, (jnp.zeros_like(points), shared_zeros), xs)
+    totals = shared_zeros(table=db.table) if sphere_data else shared_zeros()
+    (observer_bar, shared), element = jax.lax.scan(step, (jnp.zeros_like(points), totals), xs)
     chunks_bar = _Sources(
         centre=-element["ray"], axes=element["axes"], source_time_s=element["source_time_s"],
         duration_s=element["duration_s"], half_flight=element["half_flight"], mu=element["state"][..., 0],
