@@ -232,7 +232,8 @@ def test_without_a_compiler_it_warns_once_and_uses_the_xla_path(monkeypatch, tmp
 def test_a_built_library_is_reused_not_recompiled(monkeypatch):
     assert _fast_farassat.native_available()
     path = _fast_farassat._STATE["path"]
-    assert path.exists() and not list(path.parent.glob("*.tmp.so"))
+    # No temporary file of this library is left (the shared cache may hold other builds' in flight).
+    assert path.exists() and not list(path.parent.glob(f"{path.stem}.*.tmp.so"))
 
     def refuse(*_):
         raise AssertionError("recompiled")
