@@ -100,7 +100,8 @@ def _build(compiler: list[str], path: pathlib.Path) -> None:
     os.close(handle)
     try:
         command = [*compiler, *_FLAGS, f"-I{jax.ffi.include_dir()}", str(_SOURCE), "-o", temporary]
-        done = subprocess.run(command, capture_output=True, text=True)
+        # A compile takes seconds; a hung compiler must not hang the import (TimeoutExpired: the XLA path).
+        done = subprocess.run(command, capture_output=True, text=True, timeout=600)
         if done.returncode:
             raise RuntimeError(f"`{' '.join(command)}` failed:\n{done.stderr[-2000:]}")
         # mkstemp made it 0600 and the linker only adds execute bits: make the library readable
