@@ -8,6 +8,7 @@ maximum, 0.05 dB within 60 dB).
 """
 
 import math
+import os
 import pathlib
 import stat
 import subprocess
@@ -40,6 +41,13 @@ native = pytest.mark.skipif(
 )
 
 C = 1125.0  # ft/s
+
+
+@pytest.mark.skipif(_fast_farassat._compiler() is None or os.environ.get("QSAM_JAX_NO_NATIVE", "") not in ("", "0"),
+                    reason="no C++ compiler on the PATH (or QSAM_JAX_NO_NATIVE set): nothing to build")
+def test_the_kernel_builds_wherever_a_compiler_exists():
+    # Otherwise the kernel's tests below would be skipped silently (CI has g++ with OpenMP).
+    assert _fast_farassat.native_available(), _fast_farassat._STATE.get("reason")
 
 
 def random_dipoles(seed, n_obs=6, n_src=4, n_tau=240, n_t=256, dtype=jnp.float64, uniform=False):
