@@ -60,7 +60,7 @@ from ._arrays import dot, split_evenly
 PA_PER_PSF = 1.0 / (units.LB_PER_N * units.M_PER_FT**2)
 """Pascals per lb/ft^2 (47.880258...)."""
 
-# Most observers handled together (vmapped) in the loop over observers: bounds the (observers x
+# Most observers handled together (one batch) in the loop over observers: bounds the (observers x
 # source samples) intermediates of one source to a few MB, however many observers there are.
 _OBSERVER_BATCH = 32
 
@@ -155,42 +155,66 @@ def _horner(coefficients, x):
 def _interval_index(index, n_t):
     """For each grid point j < n_t, the knot interval k holding it: #{k : c_k <= j} - 1 (clipped).
 
-    The c_k are sorted, so a histogram of them and its cumulative sum count the knots at or
-    before each point: O(n_tau + n_t), measured here 2-4x faster than a binary search.
+    `index` is (n_batch, n_tau), one source history per row. The c_k are sorted, so a histogram
+    of them and its cumulative sum count the knots at or before each point: O(n_tau + n_t),
+    measured here 2-4x faster than a binary search. The histograms of all rows are one flat
+    scatter (a scatter with a row index per element costs a materialised (n, 2) index array).
     """
-    counts = jnp.zeros(n_t + 1, jnp.int32).at[jnp.clip(index, 0, n_t)].add(1, mode="promise_in_bounds")
-    return jnp.clip(jnp.cumsum(counts[:-1]) - 1, 0, index.size - 2)
+    n_batch, n_tau = index.shape
+    row = jnp.arange(n_batch, dtype=jnp.int32)[:, None]
+    flat = (jnp.clip(index, 0, n_t) + row * (n_t + 1)).ravel()
+    counts = jnp.zeros(n_batch * (n_t + 1), jnp.int32).at[flat].add(1, mode="promise_in_bounds")
+    counts = counts.reshape(n_batch, n_t + 1)[:, :-1]
+    return jnp.clip(jnp.cumsum(counts, axis=-1) - 1, 0, n_tau - 2)
+
+
+_TABLE_WIDTH = 8  # c_k, delta_k and the 4 coefficients of interval k, padded: one 32-byte row
 
 
 def _resample(index, offset, pressure, n_t):
-    """One source's history at the grid points 0 <= j < n_t: its cubic spline, zero outside its span."""
-    _, cubics = _interval_cubics(index, offset, pressure)
-    knot = _interval_index(index, n_t)
-    target = jnp.arange(n_t, dtype=jnp.int32)
-    def take(x):  # knot is in range by construction
-        return x.at[knot].get(mode="promise_in_bounds", indices_are_sorted=True)
+    """Each row's history (n_batch, n_tau) at the grid points 0 <= j < n_t: its cubic spline, zero outside its span.
 
-    x = (target - take(index)).astype(offset.dtype) + take(offset)
-    value = _horner(tuple(take(c) for c in cubics), x)
-    received = (target >= index[0]) & (target < index[-1])
+    Each interval's grid index, offset and cubic are one row of a table, so that a grid point
+    costs a single gather of a row (six separate gathers, each with a row index under `vmap`,
+    measured 3.7x slower), from the flattened table of every batch row.
+    """
+    n_batch, n_tau = pressure.shape
+    _, cubics = _interval_cubics(index, offset, pressure)
+    columns = [index[:, :-1].astype(pressure.dtype), offset[:, :-1], *cubics]
+    columns += [jnp.zeros_like(offset[:, :-1])] * (_TABLE_WIDTH - len(columns))
+    table = jnp.stack(columns, axis=-1).reshape(-1, _TABLE_WIDTH)
+    row = jnp.arange(n_batch, dtype=jnp.int32)[:, None]
+    knot = _interval_index(index, n_t) + row * (n_tau - 1)
+    interval = table.at[knot].get(mode="promise_in_bounds", indices_are_sorted=True)  # (n_batch, n_t, width)
+    target = jnp.arange(n_t, dtype=jnp.int32)
+    # j - c_k of integers below 2^24 is exact in float32, as the int32 difference was
+    x = (target.astype(pressure.dtype) - interval[..., 0]) + interval[..., 1]
+    value = _horner(tuple(interval[..., i] for i in range(2, 6)), x)
+    received = (target >= index[:, :1]) & (target < index[:, -1:])
     return jnp.where(received, value, 0.0)
 
 
 def _observer_pressure(observer, reference, start_index, step_ratio, sound_speed_steps, residual_steps, sources, sound_speed, n_t):
-    """Pressure history (lb/ft^2, n_t) at one observer, summed over sources; least 1 - M_r per source."""
-    n_tau = residual_steps.size
+    """Pressure histories (lb/ft^2, n_batch x n_t) at a batch of observers, summed over sources; least 1 - M_r per source.
+
+    `observer`, `reference`: (x, y, z) tuples of (n_batch, 1) columns; `start_index`,
+    `step_ratio`, `sound_speed_steps`: (n_batch, 1); `residual_steps`: (n_batch, n_tau). The
+    batch is explicit (no `vmap`), so that the histogram and the table look-up stay flat.
+    """
+    n_tau = residual_steps.shape[-1]
 
     @jax.checkpoint  # reverse mode recomputes one source at a time instead of storing all of them
     def one_source(source):
         pressure, delay, doppler = _dipole_pressure(observer, reference, *source, sound_speed)
         index, offset = _knot_grid(delay, start_index, step_ratio, residual_steps, sound_speed_steps, n_tau)
-        return _resample(index, offset, pressure, n_t), jnp.min(doppler)
+        return _resample(index, offset, pressure, n_t), jnp.min(doppler, axis=-1)
 
     def add_source(total, source):
         pressure, min_doppler = one_source(source)
         return total + pressure, min_doppler
 
-    return lax.scan(add_source, jnp.zeros(n_t, observer[0].dtype), sources)
+    total, min_doppler = lax.scan(add_source, jnp.zeros((observer[0].shape[0], n_t), observer[0].dtype), sources)
+    return total, min_doppler.T  # (n_batch, n_sources)
 
 
 @ft.partial(jax.jit, static_argnames=("n_t",))
@@ -212,14 +236,20 @@ def _pressure_at_observers(
     sound_speed_steps = sound_speed * window_step  # ft per step
     residual_steps = source_time_residual[None, :] / window_step[:, None]
 
-    def at_observer(x, ref, start, ratio, speed, residual):
-        return _observer_pressure(tuple(x), tuple(ref), start, ratio, speed, residual, sources, sound_speed, n_t)
+    def at_batch(x, ref, start, ratio, speed, residual):
+        def column(a):
+            return a[:, None]
+
+        return _observer_pressure(
+            tuple(x.T[:, :, None]), tuple(ref.T[:, :, None]), column(start), column(ratio), column(speed), residual,
+            sources, sound_speed, n_t,
+        )
 
     batches = tuple(
         split_evenly(a, _OBSERVER_BATCH)
         for a in (observers, reference, start_index, step_ratio, sound_speed_steps, residual_steps)
     )
-    pressure, min_doppler = lax.map(lambda b: jax.vmap(at_observer)(*b), batches)
+    pressure, min_doppler = lax.map(lambda b: at_batch(*b), batches)
     pressure = pressure.reshape(-1, n_t)[:n_obs]
     return PA_PER_PSF * pressure, jnp.min(min_doppler.reshape(-1, min_doppler.shape[-1])[:n_obs], axis=0)
 
