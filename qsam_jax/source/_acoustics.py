@@ -13,15 +13,28 @@
    sum of its bins' (`band_mean_square`), its level 10 log10(p^2 / (20 uPa)^2).
 
 Source time: the revolution heard is tau in [0, T]; the sources run from tau = -T/2 to
-tau = (source_revolutions - 1/2) T, so that what reaches any observer during its window was
-emitted inside the computed span. By the triangle inequality that holds when half a revolution
-outlasts the time sound takes to cross the blade radius against the flight, R / c < (T / 2)
-(1 - V / c), i.e. M_H (1 + pi mu / cos alpha_TPP) < pi: true for any rotor whose advancing
-tip is subsonic. The hub is at the origin at tau = T/2: the mid-interval hub position on which
-the radiation sphere is centred (section 2.2.2).
+tau = (source_revolutions - 1/2) T (`rotor_dipoles`), so that what reaches any observer during
+its window was emitted inside the computed span. The hub is at the origin at tau = T/2: the
+mid-interval hub position on which the radiation sphere is centred (section 2.2.2).
+
+Only part of that span can be heard (`audible_dipoles`): a point at most R from the hub h(tau)
+is received at t(tau) = tau + |x - y(tau)| / c within R / c of the hub's own signal
+g(tau) = tau + |x - h(tau)| / c, and g rises at least at the rate 1 - V / c. The window runs
+from g(0) to g(T), so by the triangle inequality nothing emitted before tau = -R / (c - V) or
+after T + R / (c - V) arrives in it. That margin, a = R / ((c - V) dtau) source steps, is
+M_H / (2 pi (1 - V / c)) of a revolution: 0.13 for the AH-1 at mu = 0.165, at most 1 / (2 pi)
+in level flight with a subsonic advancing tip, and below a quarter revolution for every state
+with a subsonic advancing tip and |alpha_TPP| up to about 65 deg. The acoustics therefore run
+on a static quarter-revolution margin (`AUDIBLE_MARGIN_REVOLUTIONS`) each side of the heard
+revolution, plus one sample each side so that every interval an observer's samples fall in
+keeps its three-point spline slopes (`_farassat._interval_cubics`: one-sided at the ends),
+and a state needing more is refused (`refuse_inaudible`). The levels are those of all
+`source_revolutions` to rounding: 1.5 revolutions of sources instead of 2 at the defaults.
 """
 
 from __future__ import annotations
+
+import math
 
 import equinox as eqx
 import jax
@@ -30,9 +43,14 @@ from jax import lax
 from jaxtyping import Array, ArrayLike, Float
 
 from .. import units
+from .._validation import is_concrete, refuse_if
 from ._airloads import BladeAirloads, lifting_line_points
 from ._farassat import windowed_loading_noise
 from ._model import BVISourceModel, OperatingState
+
+AUDIBLE_MARGIN_REVOLUTIONS = 0.25
+"""Source time kept each side of the heard revolution (`audible_dipoles`), in revolutions."""
+
 
 class CompactDipoles(eqx.Module):
     """Point forces on the fluid and their kinematics, in the medium frame, at `source_time`.
@@ -104,6 +122,127 @@ def rotor_dipoles(
         force=-per_source(airloads.lift_lb[index])[..., None] * up,
         force_rate=-per_source(airloads.lift_rate_lb_s[index])[..., None] * up,
     )
+
+
+def _audible_margin_steps(model: BVISourceModel) -> int:
+    """The static margin A, source steps, `audible_dipoles` keeps each side of the heard revolution."""
+    n_psi = model.azimuth_steps
+    first = (n_psi * (model.source_revolutions - 1)) // 2  # samples before tau = 0
+    return min(first - 1, math.ceil(AUDIBLE_MARGIN_REVOLUTIONS * n_psi))
+
+
+def audible_margin_exceeded(state: OperatingState, model: BVISourceModel = BVISourceModel()) -> Array:
+    """Whether sound from the rotor (radius R) can reach the heard window from beyond `audible_dipoles`' margin.
+
+    True where R / ((c - V) dtau) > A, the margin in source steps (module docstring); also
+    for V >= c.
+    """
+    step_s = state.period_s / model.azimuth_steps
+    margin_s = _audible_margin_steps(model) * step_s
+    return margin_s * (state.sound_speed_ft_s - state.airspeed_ft_s) < state.radius_ft
+
+
+def refuse_inaudible(value, state: OperatingState, model: BVISourceModel = BVISourceModel()):
+    """`value`, refused (`refuse_if`) where `audible_margin_exceeded(state, model)`."""
+    one_way = state.hover_tip_mach / (2.0 * math.pi * (1.0 - state.airspeed_ft_s / state.sound_speed_ft_s))
+    return refuse_if(
+        value,
+        audible_margin_exceeded(state, model),
+        f"sound from the rotor reaches the heard revolution from more than {AUDIBLE_MARGIN_REVOLUTIONS} "
+        f"revolution before or after it (R / (c - V) = M_H / (2 pi (1 - V / c)) = {_value(one_way)} revolution "
+        f"at mu = {_value(state.mu)}, alpha_TPP = {_value(jnp.rad2deg(state.alpha_tpp))} deg, "
+        f"M_H = {_value(state.hover_tip_mach)}): beyond the source span the acoustics compute "
+        "(qsam_jax.source._acoustics; a subsonic advancing tip stays within it up to |alpha_TPP| of about 65 deg)",
+    )
+
+
+def audible_dipoles(
+    state: OperatingState, dipoles: CompactDipoles, model: BVISourceModel = BVISourceModel()
+) -> CompactDipoles:
+    """The samples of `rotor_dipoles`' dipoles whose sound can reach an observer's heard revolution.
+
+    Source steps -(A + 1) to n_psi + A + 1 about tau = 0, A = `_audible_margin_steps` (a static
+    quarter revolution): every sample emitted within R / (c - V) of the heard revolution
+    [0, T] (the only ones received in a window, module docstring) and one more each side, so
+    that each interval holding an observer's sample has the same neighbours, and hence the
+    same spline, as in the whole span. The window's samples are then those of the whole span
+    to rounding. Refuses a state with `audible_margin_exceeded` (`refuse_inaudible`: a
+    `ValueError` when concrete, a run-time error inside `jit`). M_r >= 1 (`loading_noise`) is then checked on the kept
+    samples only: those outside are never heard.
+    """
+    n_psi = model.azimuth_steps
+    first = (n_psi * (model.source_revolutions - 1)) // 2
+    margin = _audible_margin_steps(model)
+    keep = slice(first - margin - 1, first + n_psi + margin + 2)
+    source_time = refuse_inaudible(dipoles.source_time[keep], state, model)
+    return CompactDipoles(
+        source_time=source_time,
+        position=sources(position),
+        velocity=sources(velocity),
+        acceleration=sources(acceleration),
+        force=-per_source(airloads.lift_lb[index])[..., None] * up,
+        force_rate=-per_source(airloads.lift_rate_lb_s[index])[..., None] * up,
+    )
+
+
+def _audible_margin_steps(model: BVISourceModel) -> int:
+    """The static margin A, source steps, `audible_dipoles` keeps each side of the heard revolution."""
+    n_psi = model.azimuth_steps
+    first = (n_psi * (model.source_revolutions - 1)) // 2  # samples before tau = 0
+    return min(first - 1, math.ceil(AUDIBLE_MARGIN_REVOLUTIONS * n_psi))
+
+
+def audible_margin_exceeded(state: OperatingState, model: BVISourceModel = BVISourceModel()) -> Array:
+    """Whether sound from the rotor (radius R) can reach the heard window from beyond `audible_dipoles`' margin.
+
+    True where R / ((c - V) dtau) > A, the margin in source steps (module docstring); also
+    for V >= c.
+    """
+    step_s = state.period_s / model.azimuth_steps
+    margin_s = _audible_margin_steps(model) * step_s
+    return margin_s * (state.sound_speed_ft_s - state.airspeed_ft_s) < state.radius_ft
+
+
+def audible_dipoles(
+    state: OperatingState, dipoles: CompactDipoles, model: BVISourceModel = BVISourceModel()
+) -> CompactDipoles:
+    """The samples of `rotor_dipoles`' dipoles whose sound can reach an observer's heard revolution.
+
+    Source steps -(A + 1) to n_psi + A + 1 about tau = 0, A = `_audible_margin_steps` (a static
+    quarter revolution): every sample emitted within R / (c - V) of the heard revolution
+    [0, T] (the only ones received in a window, module docstring) and one more each side, so
+    that each interval holding an observer's sample has the same neighbours, and hence the
+    same spline, as in the whole span. The window's samples are then those of the whole span
+    to rounding. Refuses a state with `audible_margin_exceeded` (`refuse_inaudible`: a
+    `ValueError` when concrete, a run-time error inside `jit`). M_r >= 1 (`loading_noise`) is then checked on the kept
+    samples only: those outside are never heard.
+    """
+    n_psi = model.azimuth_steps
+    first = (n_psi * (model.source_revolutions - 1)) // 2
+    margin = _audible_margin_steps(model)
+    keep = slice(first - margin - 1, first + n_psi + margin + 2)
+    source_time = refuse_if(
+        dipoles.source_time[keep],
+        audible_margin_exceeded(state, model),
+        "sound crosses the rotor radius against the flight, R / (c - V), in more than "
+        f"{AUDIBLE_MARGIN_REVOLUTIONS} revolution (M_H / (2 pi (1 - V / c)) = "
+        f"{_value(state.hover_tip_mach / (2.0 * math.pi * (1.0 - state.airspeed_ft_s / state.sound_speed_ft_s)))}, "
+        "e.g. |alpha_TPP| beyond about 65 deg): the acoustics' source span (qsam_jax.source._acoustics) "
+        "does not cover it",
+    )
+    return CompactDipoles(
+        source_time=source_time,
+        position=dipoles.position[:, keep],
+        velocity=dipoles.velocity[:, keep],
+        acceleration=dipoles.acceleration[:, keep],
+        force=dipoles.force[:, keep],
+        force_rate=dipoles.force_rate[:, keep],
+    )
+
+
+def _value(x) -> str:
+    """`x` for an error message: its value when known, else a placeholder (inside `jit`)."""
+    return f"{float(x):.4g}" if is_concrete(x) else "(traced)"
 
 
 def observer_windows(

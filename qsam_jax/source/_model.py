@@ -70,7 +70,10 @@ class BVISourceModel(eqx.Module):
 
     **Acoustics** (`qsam_jax.source._acoustics`):
 
-    - `source_revolutions`: 2, the seed's two revolutions of source time around the one heard.
+    - `source_revolutions`: 2, the seed's two revolutions of source time around the one heard
+      (`rotor_dipoles`). The acoustics then use only the part whose sound can reach a window:
+      a quarter revolution each side of the one heard (`_acoustics.audible_dipoles`), the same
+      levels to rounding.
     - `samples_per_revolution`: observer-time samples in each observer's one-revolution window,
       the FFT length. Its Nyquist frequency must clear the top band's upper edge
       (`radiation_sphere` refuses otherwise).

@@ -31,14 +31,17 @@ import jax.numpy as jnp
 from jaxtyping import Array, ArrayLike, Float
 
 from .. import units
-from .._validation import is_concrete, refuse_if
+from .._validation import refuse_if
 from ..aircraft import Rotorcraft
 from ..atmosphere import third_octave_bands
 from ..spheres import average_power_db
 from ._acoustics import (
+    _value,
     acoustic_pressure,
+    audible_dipoles,
     band_mean_square,
     observer_windows,
+    refuse_inaudible,
     rotor_dipoles,
     sound_pressure_level_db,
 )
@@ -101,16 +104,11 @@ def _band_levels(
     upper_edge_hz: Float[Array, " n_band"],
 ) -> Float[Array, "n_obs n_band"]:
     """Airloads -> dipoles -> one-revolution pressure at each observer -> band SPL (module `_acoustics`)."""
-    dipoles = rotor_dipoles(state, blade_airloads(state, model), model)
+    dipoles = audible_dipoles(state, rotor_dipoles(state, blade_airloads(state, model), model), model)
     pressure = acoustic_pressure(
         dipoles, observers, window_start_s, window_duration_s, model.samples_per_revolution, state.sound_speed_ft_s
     )
     return sound_pressure_level_db(band_mean_square(pressure, window_duration_s, lower_edge_hz, upper_edge_hz))
-
-
-def _value(x) -> str:
-    """`x` for an error message: its value when known, else a placeholder (inside `jit`)."""
-    return f"{float(x):.4g}" if is_concrete(x) else "(traced)"
 
 
 def radiation_sphere(
@@ -146,7 +144,9 @@ def radiation_sphere(
     angles give a float32 sphere).
 
     **Raises:** `ValueError`, before the heavy work, for a state outside the model's range
-    (`operating_state`), an advancing tip at Mach 1 or more, a model whose azimuth step does not
+    (`operating_state`), an advancing tip at Mach 1 or more, a state whose sound reaches the
+    heard revolution from beyond the acoustics' source span (`_acoustics.refuse_inaudible`:
+    |alpha_TPP| beyond about 65 deg), a model whose azimuth step does not
     split the revolution evenly between the blades, or too few samples per revolution for the
     top band; inside `jit` these are run-time errors, as is `loading_noise`'s refusal of any
     source reaching M_r >= 1 at an observer.
@@ -168,6 +168,7 @@ def radiation_sphere(
         f"the advancing blade tip moves through the air at Mach {_value(tip_mach)} >= 1 (M_H (1 + mu) at "
         "alpha_TPP = 0): the compact-dipole loading noise (eq 2.19) is singular where M_r reaches 1",
     )
+    state = refuse_inaudible(state, state, model)
     dtype = state.radius_ft.dtype
     psi, theta = sphere_grid(model.resolution_deg, dtype)
     radius = model.radius_r * state.radius_ft

@@ -18,15 +18,19 @@ import pytest
 import qsam_jax as qs
 from qsam_jax.source import (
     BVISourceModel,
+    acoustic_pressure,
     band_mean_square,
+    blade_airloads,
     hub_position,
     observer_windows,
     operating_state,
     radiation_sphere,
+    rotor_dipoles,
     sound_pressure_level_db,
     sphere_grid,
     sphere_observers,
 )
+from qsam_jax.source._acoustics import CompactDipoles, audible_dipoles
 
 AH1 = qs.aircraft.load("AH-1")
 MU = 0.165  # 73 kt, Fig. 5.5a
@@ -182,6 +186,44 @@ def test_a_transonic_advancing_tip_is_refused_before_the_heavy_work():
     # mu = 0.45 at M_H = 0.9: the advancing tip moves at Mach 1.3, and sources reach M_r >= 1.
     with pytest.raises(ValueError, match="advancing blade tip moves through the air at Mach 1.305"):
         radiation_sphere(AH1, 0.45, 0.0, model=COARSE, hover_tip_mach=0.9)
+
+
+def test_the_audible_source_span_gives_the_levels_of_the_whole_two_revolutions():
+    # Nothing emitted more than R / (c - V) (0.12 revolution here) before or after the heard
+    # revolution reaches an observer's window (triangle inequality, _acoustics docstring), so the
+    # acoustics keep a quarter revolution (90 steps of 1 deg) and one sample each side: 543 of
+    # the 721 samples. Float64: the same pressure to rounding, the same levels to ~1e-12 dB.
+    state = operating_state(AH1, MU, np.deg2rad(3.0))
+    psi, theta = sphere_grid(COARSE.resolution_deg)
+    observers = sphere_observers(psi, theta, COARSE.radius_r * state.radius_ft).reshape(-1, 3)
+    start, duration = observer_windows(state, observers)
+    bands = qs.atmosphere.third_octave_bands(COARSE.band_min_hz, COARSE.band_max_hz)
+    whole = rotor_dipoles(state, blade_airloads(state, COARSE), COARSE)
+
+    def heard(dipoles):
+        pressure = acoustic_pressure(
+            dipoles, observers, start, duration, COARSE.samples_per_revolution, state.sound_speed_ft_s
+        )
+        mean_square = band_mean_square(pressure, duration, bands.lower_edge_hz, bands.upper_edge_hz)
+        return np.asarray(pressure), np.asarray(sound_pressure_level_db(mean_square))
+
+    audible = audible_dipoles(state, whole, COARSE)
+    assert whole.source_time.size == 721 and audible.source_time.size == 543
+    np.testing.assert_array_equal(audible.source_time, whole.source_time[89:632])
+    (p_whole, spl_whole), (p_audible, spl_audible) = heard(whole), heard(audible)
+    assert np.max(np.abs(p_audible - p_whole)) < 1e-12 * np.max(np.abs(p_whole))
+    assert np.max(np.abs(spl_audible - spl_whole)) < 1e-9
+    # The bound is nearly tight: R / (c - V) is 43 steps here; keeping 30 steps each side changes
+    # the pressure by 1.4e-3 of its peak (40 steps: 1.5e-6; 43 and more: rounding).
+    short = CompactDipoles(*(x[..., 150:571, :] if x.ndim == 3 else x[150:571] for x in jax.tree.leaves(whole)))
+    assert np.max(np.abs(heard(short)[0] - p_whole)) > 1e-4 * np.max(np.abs(p_whole))
+
+
+def test_a_state_heard_from_beyond_the_source_span_is_refused():
+    # alpha_TPP = 85 deg at M_H = 0.6, mu = 0.1: the advancing tip is subsonic (Mach 0.95) but the
+    # hub flies at Mach 0.69, and sound crosses the rotor in 0.31 revolution (> 0.25 kept).
+    with pytest.raises(ValueError, match="reaches the heard revolution from more than 0.25 revolution"):
+        radiation_sphere(AH1, 0.1, np.deg2rad(85.0), model=COARSE, hover_tip_mach=0.6)
 
 
 def test_too_few_samples_for_the_top_band_are_refused():
