@@ -20,17 +20,28 @@ vCPU; ``--repeats 1 --ynn-off-only`` takes a quarter of that). For each XLA sett
 
 and a 2048^2 float32 matmul as the machine's reference rate for the GFLOP/s quoted (operation
 counts per kernel are estimates, stated at the constants below).
+
+The acoustics (ours and NumPy's) run on the source samples that can reach a window
+(`qsam_jax.source._acoustics.audible_dipoles`, 1803 of the 2401). Options for quicker or
+comparative runs: ``--subset N`` observers for the NumPy (and baseline) acoustics (24);
+``--baseline REV`` also times, on that subset and in the same process, the acoustics as they
+were at git revision REV (its `_farassat.py` kernel on all the source samples; e.g. 6931be8,
+before the audible span and the packed table), checks the two agree (float32 here, and in
+float64 on 8 observers at the end), and prints the speed-up; ``--no-sphere`` skips the
+full sphere and the NumPy airloads (the subset comparisons only, a few minutes less).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -184,7 +195,23 @@ def numpy_band_levels(d, observers, start, duration, n_samples, sound_speed, low
 # --- one process: one XLA flag setting -----------------------------------------------------------
 
 
-def worker(repeats: int) -> None:
+def load_baseline_kernel(revision: str):
+    """`qsam_jax.source._farassat` as it was at git `revision`, imported under another name."""
+    text = subprocess.run(
+        ["git", "-C", REPO_ROOT, "show", f"{revision}:qsam_jax/source/_farassat.py"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    path = os.path.join(tempfile.mkdtemp(), "_farassat_baseline.py")
+    with open(path, "w") as f:
+        f.write(text)
+    spec = importlib.util.spec_from_file_location("qsam_jax.source._farassat_baseline", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def worker(repeats: int, subset_size: int, baseline: str | None, sphere_too: bool) -> None:
     """Time the sphere, its stages and the NumPy kernels; print one JSON line."""
     import jax
     import jax.numpy as jnp
@@ -203,6 +230,7 @@ def worker(repeats: int) -> None:
         sphere_grid,
         sphere_observers,
     )
+    from qsam_jax.source._acoustics import audible_dipoles
 
     compile_seconds = []  # XLA backend compilations, as JAX reports them
     jax.monitoring.register_event_duration_secs_listener(
@@ -221,14 +249,16 @@ def worker(repeats: int) -> None:
 
     ac, model = qs.aircraft.load("AH-1"), BVISourceModel()
     alpha = math.radians(ALPHA_DEG)
-    before = len(compile_seconds)
-    first_s, sphere_s = timed(lambda: radiation_sphere(ac, MU, alpha, model=model).spl_db)
-    compile_s = sum(compile_seconds[before:])
-    sphere = radiation_sphere(ac, MU, alpha, model=model)
-    # Another state: its first call must not compile again (compile time per sphere count).
-    before = len(compile_seconds)
-    jax.block_until_ready(radiation_sphere(ac, MU + 0.02, alpha - 0.01, model=model).spl_db)
-    other_state_compile_s = sum(compile_seconds[before:])
+    first_s = sphere_s = compile_s = other_state_compile_s = p_av_db = float("nan")
+    if sphere_too:
+        before = len(compile_seconds)
+        first_s, sphere_s = timed(lambda: radiation_sphere(ac, MU, alpha, model=model).spl_db)
+        compile_s = sum(compile_seconds[before:])
+        p_av_db = float(radiation_sphere(ac, MU, alpha, model=model).average_power_db)
+        # Another state: its first call must not compile again (compile time per sphere count).
+        before = len(compile_seconds)
+        jax.block_until_ready(radiation_sphere(ac, MU + 0.02, alpha - 0.01, model=model).spl_db)
+        other_state_compile_s = sum(compile_seconds[before:])
 
     state = operating_state(ac, MU, alpha)
     psi, theta = sphere_grid(model.resolution_deg, jnp.float32)
@@ -237,17 +267,50 @@ def worker(repeats: int) -> None:
     lower, upper = bands.lower_edge_hz.astype(jnp.float32), bands.upper_edge_hz.astype(jnp.float32)
     airloads_fn = jax.jit(lambda s: blade_airloads(s, model))
 
-    @jax.jit
-    def acoustics(s, loads, x):
-        start, duration = observer_windows(s, x)
-        dipoles = rotor_dipoles(s, loads, model)
-        pressure = acoustic_pressure(dipoles, x, start, duration, model.samples_per_revolution, s.sound_speed_ft_s)
-        return sound_pressure_level_db(band_mean_square(pressure, duration, lower, upper))
+    def make_acoustics(kernel=None):
+        """The sphere's acoustics (`_sphere._band_levels` after the airloads); with `kernel`, a
+        baseline `_farassat` module run as `acoustic_pressure` ran it, on all the source samples."""
 
+        @jax.jit
+        def acoustics(s, loads, x):
+            start, duration = observer_windows(s, x)
+            dipoles = rotor_dipoles(s, loads, model)
+            n = model.samples_per_revolution
+            if kernel is None:
+                dipoles = audible_dipoles(s, dipoles, model)
+                pressure = acoustic_pressure(dipoles, x, start, duration, n, s.sound_speed_ft_s)
+            else:
+                c, n_tau = s.sound_speed_ft_s, dipoles.source_time.size
+                pressure = kernel.windowed_loading_noise(
+                    start - jnp.linalg.norm(x, axis=-1) / c, duration / n, n, x, jnp.zeros_like(x),
+                    dipoles.source_time[0], (dipoles.source_time[-1] - dipoles.source_time[0]) / (n_tau - 1),
+                    dipoles.position, dipoles.velocity, dipoles.acceleration, dipoles.force, dipoles.force_rate, c,
+                )
+            return sound_pressure_level_db(band_mean_square(pressure, duration, lower, upper))
+
+        return acoustics
+
+    acoustics = make_acoustics()
     airloads_s = timed(lambda: airloads_fn(state).lift_lb)[1]
     loads = airloads_fn(state)
-    subset = observers[:: observers.shape[0] // NUMPY_OBSERVERS][:NUMPY_OBSERVERS]
+    subset = observers[:: observers.shape[0] // subset_size][:subset_size]
     acoustics_subset_s = timed(lambda: acoustics(state, loads, subset))[1]
+    baseline_numbers = {}
+    if baseline:
+        kernel = load_baseline_kernel(baseline)
+        old_acoustics = make_acoustics(kernel)
+        jax.block_until_ready(old_acoustics(state, loads, subset))
+        new_times, old_times = [], []
+        for _ in range(max(3, repeats)):  # alternated, so both see the same load
+            new_times.append(median_seconds(lambda: jax.block_until_ready(acoustics(state, loads, subset)), 1))
+            old_times.append(median_seconds(lambda: jax.block_until_ready(old_acoustics(state, loads, subset)), 1))
+        new_levels, old_levels = np.asarray(acoustics(state, loads, subset)), np.asarray(old_acoustics(state, loads, subset))
+        baseline_numbers = {
+            "baseline": baseline,
+            "jax_acoustics_subset_s": statistics.median(new_times),
+            "baseline_acoustics_subset_s": statistics.median(old_times),
+            "baseline_vs_jax_max_db": float(np.max(np.abs(new_levels - old_levels))),
+        }
 
     numbers = {
         "n_blades": state.n_blades,
@@ -262,8 +325,8 @@ def worker(repeats: int) -> None:
         "induced": float(state.induced_velocity_ft_s / state.tip_speed_ft_s),
         "e": model.beddoes_e_factor * abs(float(state.wake_skew_angle)),
     }
-    numpy_airloads_s = median_seconds(lambda: numpy_airloads(numbers, model), 1)
-    kinematics = rotor_dipoles(state, loads, model)
+    numpy_airloads_s = median_seconds(lambda: numpy_airloads(numbers, model), 1) if sphere_too else float("nan")
+    kinematics = audible_dipoles(state, rotor_dipoles(state, loads, model), model)
     fields = ("source_time", "position", "velocity", "acceleration", "force", "force_rate")
     dipoles = {name: np.asarray(getattr(kinematics, name), np.float64) for name in fields}
     start, duration = (np.asarray(x, np.float64) for x in observer_windows(state, subset))
@@ -296,7 +359,7 @@ def worker(repeats: int) -> None:
                 "sphere_s": sphere_s,
                 "compile_s": compile_s,
                 "other_state_compile_s": other_state_compile_s,
-                "p_av_db": float(sphere.average_power_db),
+                "p_av_db": p_av_db,
                 "airloads_s": airloads_s,
                 "airloads_gflops": pairs * BIOT_SAVART_FLOP / airloads_s / 1e9,
                 "acoustics_s": sphere_s - airloads_s,
@@ -305,9 +368,48 @@ def worker(repeats: int) -> None:
                 "jax_acoustics_subset_s": acoustics_subset_s,
                 "numpy_acoustics_subset_s": numpy_acoustics_s,
                 "numpy_vs_jax_max_db": agreement,
+                "subset": subset_size,
+                **baseline_numbers,
+                **(float64_agreement(baseline, model, loads_fn=blade_airloads) if baseline else {}),
             }
         )
     )
+
+
+def float64_agreement(baseline, model, loads_fn, n_obs=8):
+    """Largest band-level difference, dB, of the acoustics now and at `baseline`, in float64 on `n_obs` observers."""
+    import jax
+    import jax.numpy as jnp
+
+    import qsam_jax as qs
+    from qsam_jax.source import (
+        acoustic_pressure, band_mean_square, observer_windows, operating_state, rotor_dipoles,
+        sound_pressure_level_db, sphere_grid, sphere_observers,
+    )
+    from qsam_jax.source._acoustics import audible_dipoles
+
+    jax.config.update("jax_enable_x64", True)
+    kernel = sys.modules["qsam_jax.source._farassat_baseline"]
+    state = operating_state(qs.aircraft.load("AH-1"), jnp.float64(MU), jnp.float64(math.radians(ALPHA_DEG)))
+    psi, theta = sphere_grid(model.resolution_deg, jnp.float64)
+    x = sphere_observers(psi, theta, model.radius_r * state.radius_ft).reshape(-1, 3)
+    x = x[:: x.shape[0] // n_obs][:n_obs]
+    bands = qs.atmosphere.third_octave_bands(model.band_min_hz, model.band_max_hz)
+    start, duration = observer_windows(state, x)
+    whole = rotor_dipoles(state, jax.jit(lambda s: loads_fn(s, model))(state), model)
+    n, c = model.samples_per_revolution, state.sound_speed_ft_s
+
+    def levels(pressure):
+        return np.asarray(sound_pressure_level_db(band_mean_square(pressure, duration, bands.lower_edge_hz, bands.upper_edge_hz)))
+
+    new = levels(acoustic_pressure(audible_dipoles(state, whole, model), x, start, duration, n, c))
+    n_tau = whole.source_time.size
+    old = levels(kernel.windowed_loading_noise(
+        start - jnp.linalg.norm(x, axis=-1) / c, duration / n, n, x, jnp.zeros_like(x), whole.source_time[0],
+        (whole.source_time[-1] - whole.source_time[0]) / (n_tau - 1), whole.position, whole.velocity,
+        whole.acceleration, whole.force, whole.force_rate, c,
+    ))
+    return {"baseline_vs_jax_float64_max_db": float(np.max(np.abs(new - old))), "float64_observers": n_obs}
 
 
 def main():
@@ -315,14 +417,19 @@ def main():
     parser.add_argument("--repeats", type=int, default=2, help="timed calls after the first (median reported)")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--ynn-off-only", action="store_true", help="time only with YNN fusion off (halves the run)")
+    parser.add_argument("--subset", type=int, default=NUMPY_OBSERVERS, help="observers for the NumPy and baseline acoustics")
+    parser.add_argument("--baseline", help="a git revision whose acoustics kernel is timed beside ours, e.g. 6931be8")
+    parser.add_argument("--no-sphere", action="store_true", help="skip the full sphere and the NumPy airloads")
     args = parser.parse_args()
     if args.worker:
-        worker(args.repeats)
+        worker(args.repeats, args.subset, args.baseline, not args.no_sphere)
         return
     results = []
     for flags in (YNN_OFF,) if args.ynn_off_only else ("", YNN_OFF):
         env = {**os.environ, "XLA_FLAGS": flags, "PYTHONPATH": REPO_ROOT}
-        command = [sys.executable, os.path.abspath(__file__), "--worker", "--repeats", str(args.repeats)]
+        command = [sys.executable, os.path.abspath(__file__), "--worker", "--repeats", str(args.repeats),
+                   "--subset", str(args.subset)]
+        command += (["--baseline", args.baseline] if args.baseline else []) + (["--no-sphere"] if args.no_sphere else [])
         done = subprocess.run(command, env=env, capture_output=True, text=True, check=True)
         results.append(json.loads(done.stdout.strip().splitlines()[-1]))
     print(f"AH-1 sphere at mu = {MU}, alpha_TPP = {ALPHA_DEG} deg, default BVISourceModel, float32; 2048^2 matmul "
@@ -340,11 +447,17 @@ def main():
     for r in results:
         print(f"{r['xla_flags'] or '(default)'}: XLA compilation {r['compile_s']:.1f} s in the first call, "
               f"{r['other_state_compile_s']:.2f} s in the first call at another (mu, alpha_TPP); "
-              f"acoustics on {NUMPY_OBSERVERS} observers: JAX {r['jax_acoustics_subset_s']:.2f} s, NumPy "
+              f"acoustics on {r['subset']} observers: JAX {r['jax_acoustics_subset_s']:.2f} s, NumPy "
               f"{r['numpy_acoustics_subset_s']:.2f} s; airloads NumPy {r['numpy_airloads_s']:.1f} s")
+        if "baseline" in r:
+            print(f"  acoustics at revision {r['baseline']} on the same {r['subset']} observers, alternated in the same "
+                  f"process: {r['baseline_acoustics_subset_s']:.2f} s, now {r['jax_acoustics_subset_s']:.2f} s "
+                  f"({r['baseline_acoustics_subset_s'] / r['jax_acoustics_subset_s']:.2f}x); band levels differ by at "
+                  f"most {r['baseline_vs_jax_max_db']:.2g} dB in float32, "
+                  f"{r['baseline_vs_jax_float64_max_db']:.2g} dB in float64 ({r['float64_observers']} observers)")
     r = results[0]
     print(f"P_av = {r['p_av_db']:.2f} dB; NumPy (float64) and JAX (float32) band levels within 30 dB of the "
-          f"maximum, on {NUMPY_OBSERVERS} observers, agree to {r['numpy_vs_jax_max_db']:.3f} dB")
+          f"maximum, on {r['subset']} observers, agree to {r['numpy_vs_jax_max_db']:.3f} dB")
 
 
 if __name__ == "__main__":
