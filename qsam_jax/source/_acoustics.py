@@ -167,69 +167,14 @@ def audible_dipoles(
     that each interval holding an observer's sample has the same neighbours, and hence the
     same spline, as in the whole span. The window's samples are then those of the whole span
     to rounding. Refuses a state with `audible_margin_exceeded` (`refuse_inaudible`: a
-    `ValueError` when concrete, a run-time error inside `jit`). M_r >= 1 (`loading_noise`) is then checked on the kept
-    samples only: those outside are never heard.
+    `ValueError` when concrete, a run-time error inside `jit`). M_r >= 1 (`loading_noise`) is
+    then checked on the kept samples only: those outside are never heard.
     """
     n_psi = model.azimuth_steps
     first = (n_psi * (model.source_revolutions - 1)) // 2
     margin = _audible_margin_steps(model)
     keep = slice(first - margin - 1, first + n_psi + margin + 2)
     source_time = refuse_inaudible(dipoles.source_time[keep], state, model)
-    return CompactDipoles(
-        source_time=source_time,
-        position=sources(position),
-        velocity=sources(velocity),
-        acceleration=sources(acceleration),
-        force=-per_source(airloads.lift_lb[index])[..., None] * up,
-        force_rate=-per_source(airloads.lift_rate_lb_s[index])[..., None] * up,
-    )
-
-
-def _audible_margin_steps(model: BVISourceModel) -> int:
-    """The static margin A, source steps, `audible_dipoles` keeps each side of the heard revolution."""
-    n_psi = model.azimuth_steps
-    first = (n_psi * (model.source_revolutions - 1)) // 2  # samples before tau = 0
-    return min(first - 1, math.ceil(AUDIBLE_MARGIN_REVOLUTIONS * n_psi))
-
-
-def audible_margin_exceeded(state: OperatingState, model: BVISourceModel = BVISourceModel()) -> Array:
-    """Whether sound from the rotor (radius R) can reach the heard window from beyond `audible_dipoles`' margin.
-
-    True where R / ((c - V) dtau) > A, the margin in source steps (module docstring); also
-    for V >= c.
-    """
-    step_s = state.period_s / model.azimuth_steps
-    margin_s = _audible_margin_steps(model) * step_s
-    return margin_s * (state.sound_speed_ft_s - state.airspeed_ft_s) < state.radius_ft
-
-
-def audible_dipoles(
-    state: OperatingState, dipoles: CompactDipoles, model: BVISourceModel = BVISourceModel()
-) -> CompactDipoles:
-    """The samples of `rotor_dipoles`' dipoles whose sound can reach an observer's heard revolution.
-
-    Source steps -(A + 1) to n_psi + A + 1 about tau = 0, A = `_audible_margin_steps` (a static
-    quarter revolution): every sample emitted within R / (c - V) of the heard revolution
-    [0, T] (the only ones received in a window, module docstring) and one more each side, so
-    that each interval holding an observer's sample has the same neighbours, and hence the
-    same spline, as in the whole span. The window's samples are then those of the whole span
-    to rounding. Refuses a state with `audible_margin_exceeded` (`refuse_inaudible`: a
-    `ValueError` when concrete, a run-time error inside `jit`). M_r >= 1 (`loading_noise`) is then checked on the kept
-    samples only: those outside are never heard.
-    """
-    n_psi = model.azimuth_steps
-    first = (n_psi * (model.source_revolutions - 1)) // 2
-    margin = _audible_margin_steps(model)
-    keep = slice(first - margin - 1, first + n_psi + margin + 2)
-    source_time = refuse_if(
-        dipoles.source_time[keep],
-        audible_margin_exceeded(state, model),
-        "sound crosses the rotor radius against the flight, R / (c - V), in more than "
-        f"{AUDIBLE_MARGIN_REVOLUTIONS} revolution (M_H / (2 pi (1 - V / c)) = "
-        f"{_value(state.hover_tip_mach / (2.0 * math.pi * (1.0 - state.airspeed_ft_s / state.sound_speed_ft_s)))}, "
-        "e.g. |alpha_TPP| beyond about 65 deg): the acoustics' source span (qsam_jax.source._acoustics) "
-        "does not cover it",
-    )
     return CompactDipoles(
         source_time=source_time,
         position=dipoles.position[:, keep],

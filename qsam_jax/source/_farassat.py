@@ -36,7 +36,7 @@ keep ~1e-5 of a step. Each knot is stored as an integer grid index c_k = ceil(q_
 offset delta_k = c_k - q_k in [0, 1).
 
 Each target's interval is found by counting (a histogram of the c_k and its cumulative sum), the
-interval's cubic evaluated there; both `loading_noise` (one grid for all observers, absolute
+interval's grid index, offset and cubic read as one packed table row and evaluated there; both `loading_noise` (one grid for all observers, absolute
 times) and `windowed_loading_noise` (a window per observer, times relative to each observer, as
 the radiation sphere needs) run this kernel.
 """
@@ -175,8 +175,8 @@ def _resample(index, offset, pressure, n_t):
     """Each row's history (n_batch, n_tau) at the grid points 0 <= j < n_t: its cubic spline, zero outside its span.
 
     Each interval's grid index, offset and cubic are one row of a table, so that a grid point
-    costs a single gather of a row (six separate gathers, each with a row index under `vmap`,
-    measured 3.7x slower), from the flattened table of every batch row.
+    costs a single gather of a row from the flattened table of every batch row (six separate
+    gathers, each with a row index under `vmap`, took 3-4x as long in a profile).
     """
     n_batch, n_tau = pressure.shape
     _, cubics = _interval_cubics(index, offset, pressure)

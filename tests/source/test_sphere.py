@@ -10,6 +10,7 @@ to +5.63 deg"; the level-flight state (-1.37 deg) and steeper states radiate les
 import dataclasses
 import functools
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -20,7 +21,6 @@ from qsam_jax.source import (
     BVISourceModel,
     acoustic_pressure,
     band_mean_square,
-    blade_airloads,
     hub_position,
     observer_windows,
     operating_state,
@@ -31,6 +31,7 @@ from qsam_jax.source import (
     sphere_observers,
 )
 from qsam_jax.source._acoustics import CompactDipoles, audible_dipoles
+from qsam_jax.source._airloads import BladeAirloads, span_stations
 
 AH1 = qs.aircraft.load("AH-1")
 MU = 0.165  # 73 kt, Fig. 5.5a
@@ -192,31 +193,43 @@ def test_the_audible_source_span_gives_the_levels_of_the_whole_two_revolutions()
     # Nothing emitted more than R / (c - V) (0.12 revolution here) before or after the heard
     # revolution reaches an observer's window (triangle inequality, _acoustics docstring), so the
     # acoustics keep a quarter revolution (90 steps of 1 deg) and one sample each side: 543 of
-    # the 721 samples. Float64: the same pressure to rounding, the same levels to ~1e-12 dB.
+    # the 721 samples. Float64: the same pressure to rounding (measured 8e-14 of its peak), the
+    # same levels within 80 dB of the top to 1e-10 dB.
+    # Loads: a steady lift and a BVI-like pulse 3 deg wide at psi = 130 deg (no wake to compile).
     state = operating_state(AH1, MU, np.deg2rad(3.0))
+    n_psi = COARSE.azimuth_steps
+    azimuth = 2.0 * np.pi * np.arange(n_psi) / n_psi
+    radius_ratio, _ = span_stations(COARSE.span_stations)
+    phase = np.sin(azimuth - np.deg2rad(130.0))[:, None] / 0.05
+    pulse = 40.0 * np.exp(-(phase**2)) * np.asarray(radius_ratio)
+    lift = pulse + 10.0 * np.asarray(radius_ratio)
+    rate = pulse * -2.0 * phase * np.cos(azimuth - np.deg2rad(130.0))[:, None] / 0.05 * float(state.rotor_speed_rad_s)
+    loads = BladeAirloads(jnp.asarray(azimuth), radius_ratio, jnp.zeros_like(lift), jnp.asarray(lift), jnp.asarray(rate))
+    whole = eqx.filter_jit(rotor_dipoles)(state, loads, COARSE)
     psi, theta = sphere_grid(COARSE.resolution_deg)
     observers = sphere_observers(psi, theta, COARSE.radius_r * state.radius_ft).reshape(-1, 3)
     start, duration = observer_windows(state, observers)
     bands = qs.atmosphere.third_octave_bands(COARSE.band_min_hz, COARSE.band_max_hz)
-    whole = rotor_dipoles(state, blade_airloads(state, COARSE), COARSE)
 
+    @jax.jit
     def heard(dipoles):
         pressure = acoustic_pressure(
             dipoles, observers, start, duration, COARSE.samples_per_revolution, state.sound_speed_ft_s
         )
         mean_square = band_mean_square(pressure, duration, bands.lower_edge_hz, bands.upper_edge_hz)
-        return np.asarray(pressure), np.asarray(sound_pressure_level_db(mean_square))
+        return pressure, sound_pressure_level_db(mean_square)
 
     audible = audible_dipoles(state, whole, COARSE)
     assert whole.source_time.size == 721 and audible.source_time.size == 543
     np.testing.assert_array_equal(audible.source_time, whole.source_time[89:632])
-    (p_whole, spl_whole), (p_audible, spl_audible) = heard(whole), heard(audible)
+    (p_whole, spl_whole), (p_audible, spl_audible) = (tuple(map(np.asarray, heard(d))) for d in (whole, audible))
     assert np.max(np.abs(p_audible - p_whole)) < 1e-12 * np.max(np.abs(p_whole))
-    assert np.max(np.abs(spl_audible - spl_whole)) < 1e-9
-    # The bound is nearly tight: R / (c - V) is 43 steps here; keeping 30 steps each side changes
-    # the pressure by 1.4e-3 of its peak (40 steps: 1.5e-6; 43 and more: rounding).
-    short = CompactDipoles(*(x[..., 150:571, :] if x.ndim == 3 else x[150:571] for x in jax.tree.leaves(whole)))
-    assert np.max(np.abs(heard(short)[0] - p_whole)) > 1e-4 * np.max(np.abs(p_whole))
+    # (weaker bands carry the float64 rounding of the peak pressure, amplified in dB)
+    assert np.max(np.abs(spl_audible - spl_whole)[near_maximum(spl_whole, within_db=80.0)]) < 1e-9
+    # The bound is nearly tight: R / (c - V) is 43 steps here, and as many samples starting 30 steps
+    # before the heard revolution (60 later) change the pressure by 8e-4 of its peak.
+    late = CompactDipoles(*(x[..., 149:692, :] if x.ndim == 3 else x[149:692] for x in jax.tree.leaves(whole)))
+    assert np.max(np.abs(np.asarray(heard(late)[0]) - p_whole)) > 1e-4 * np.max(np.abs(p_whole))
 
 
 def test_a_state_heard_from_beyond_the_source_span_is_refused():
