@@ -174,22 +174,33 @@ _TABLE_WIDTH = 8  # c_k, delta_k and the 4 coefficients of interval k, padded: o
 def _resample(index, offset, pressure, n_t):
     """Each row's history (n_batch, n_tau) at the grid points 0 <= j < n_t: its cubic spline, zero outside its span.
 
-    Each interval's grid index, offset and cubic are one row of a table, so that a grid point
-    costs a single gather of a row from the flattened table of every batch row (six separate
-    gathers, each with a row index under `vmap`, took 3-4x as long in a profile).
+    A grid point reads its interval's grid index c_k, offset delta_k and cubic from the
+    flattened arrays of every batch row. Where there are more grid points than knots (the
+    radiation sphere: 6144 against 1803) they are first packed as one 8-wide table row per
+    interval, read by a single gather (six separate gathers, each with a row index under
+    `vmap`, took 3-4x as long in a profile); with fewer grid points, packing costs more than
+    it saves (20-30 % on `bench_source_kernels.py`'s 512 times) and six flat gathers are used.
+    Either way the same numbers.
     """
     n_batch, n_tau = pressure.shape
     _, cubics = _interval_cubics(index, offset, pressure)
     columns = [index[:, :-1].astype(pressure.dtype), offset[:, :-1], *cubics]
-    columns += [jnp.zeros_like(offset[:, :-1])] * (_TABLE_WIDTH - len(columns))
-    table = jnp.stack(columns, axis=-1).reshape(-1, _TABLE_WIDTH)
     row = jnp.arange(n_batch, dtype=jnp.int32)[:, None]
     knot = _interval_index(index, n_t) + row * (n_tau - 1)
-    interval = table.at[knot].get(mode="promise_in_bounds", indices_are_sorted=True)  # (n_batch, n_t, width)
+
+    def take(table):  # knot is in range by construction
+        return table.at[knot].get(mode="promise_in_bounds", indices_are_sorted=True)
+
+    if n_t >= 2 * n_tau:
+        columns += [jnp.zeros_like(offset[:, :-1])] * (_TABLE_WIDTH - len(columns))
+        interval = take(jnp.stack(columns, axis=-1).reshape(-1, _TABLE_WIDTH))  # (n_batch, n_t, width)
+        knot_index, knot_offset, *coefficients = (interval[..., i] for i in range(6))
+    else:
+        knot_index, knot_offset, *coefficients = (take(c.reshape(-1)) for c in columns)
     target = jnp.arange(n_t, dtype=jnp.int32)
     # j - c_k of integers below 2^24 is exact in float32, as the int32 difference was
-    x = (target.astype(pressure.dtype) - interval[..., 0]) + interval[..., 1]
-    value = _horner(tuple(interval[..., i] for i in range(2, 6)), x)
+    x = (target.astype(pressure.dtype) - knot_index) + knot_offset
+    value = _horner(tuple(coefficients), x)
     received = (target >= index[:, :1]) & (target < index[:, -1:])
     return jnp.where(received, value, 0.0)
 
