@@ -37,9 +37,9 @@ offset delta_k = c_k - q_k in [0, 1).
 
 Each target's interval is found by counting (a histogram of the c_k and its cumulative sum), the
 interval's grid index, offset and cubic read there (as one packed table row where observer
-samples outnumber knots, `_resample`) and evaluated; both `loading_noise` (one grid for all observers, absolute
-times) and `windowed_loading_noise` (a window per observer, times relative to each observer, as
-the radiation sphere needs) run this kernel.
+samples outnumber knots, `_resample`) and evaluated; both `loading_noise` (one grid for all
+observers, absolute times) and `windowed_loading_noise` (a window per observer, times relative
+to each observer, as the radiation sphere needs) run this kernel.
 """
 
 from __future__ import annotations
