@@ -40,6 +40,11 @@ interval's grid index, offset and cubic read there (as one packed table row wher
 samples outnumber knots, `_resample`) and evaluated; both `loading_noise` (one grid for all
 observers, absolute times) and `windowed_loading_noise` (a window per observer, times relative
 to each observer, as the radiation sphere needs) run this kernel.
+
+On the CPU both call `_fast_farassat.pressure_at_observers`: the same arithmetic compiled from
+C++ (a sequential merge instead of the counting; float64 equal to this path to ~1e-13), with
+this module's XLA path as its fallback (no compiler, `QSAM_JAX_NO_NATIVE=1`, another backend)
+and as its reverse mode.
 """
 
 from __future__ import annotations
