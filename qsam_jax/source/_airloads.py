@@ -36,7 +36,8 @@ import jax.numpy as jnp
 from jax import lax
 from jaxtyping import Array, ArrayLike, Float
 
-from ._biot_savart import segment_induced_velocity
+from ._biot_savart import _checked, segment_induced_velocity
+from ._fast_biot_savart import summed_velocity_jvp
 from ._model import BVISourceModel, OperatingState
 from ._wake import TipVortexWake, prescribed_wake
 
@@ -127,18 +128,26 @@ def blade_airloads(state: OperatingState, model: BVISourceModel = BVISourceModel
     azimuth = 2.0 * jnp.pi / model.azimuth_steps * jnp.arange(model.azimuth_steps, dtype=dtype)
     cut = math.radians(model.near_wake_cut_deg)
 
-    def lift_and_normal_velocity(psi):
+    def geometry(psi):
         wake = _without_own_near_wake(prescribed_wake(state, psi, model), cut)
-        w = induced_normal_velocity(wake, lifting_line_points(psi, radius_ratio, state.radius_ft))
+        points = lifting_line_points(psi, radius_ratio, state.radius_ft)
+        return _checked(points, *wake.segments())  # segment_induced_velocity's checks
+
+    def lift(psi, w):
         u_t = tangential_velocity(radius_ratio, psi, state.mu, state.tip_speed_ft_s)
-        lift = blade_element_lift(
+        return blade_element_lift(
             w, u_t, state.chord_ft, width * state.radius_ft, state.density_slug_ft3, model.lift_curve_slope
         )
-        return lift, w
 
     def at_azimuth(psi):
-        (lift, w), (lift_per_rad, _) = jax.jvp(lift_and_normal_velocity, (psi,), (jnp.ones_like(psi),))
-        return w, lift, state.rotor_speed_rad_s * lift_per_rad
+        # The chain rule in three links: the geometry's psi-derivative (jvp), the Biot–Savart sum
+        # with its derivative (a compiled kernel on CPU, `_fast_biot_savart`), then the lift's.
+        one = jnp.ones_like(psi)
+        primals, tangents = jax.jvp(geometry, (psi,), (one,))
+        velocity, velocity_per_rad = summed_velocity_jvp(primals, tangents)
+        w, w_per_rad = velocity[:, 2], velocity_per_rad[:, 2]
+        lift_lb, lift_per_rad = jax.jvp(lift, (psi, w), (one, w_per_rad))
+        return w, lift_lb, state.rotor_speed_rad_s * lift_per_rad
 
     w, lift, lift_rate = lax.map(at_azimuth, azimuth, batch_size=_AZIMUTH_BATCH)
     return BladeAirloads(

@@ -82,24 +82,25 @@ def _cpu_identity() -> str:
     return "|".join([platform.machine(), platform.processor(), fields.get("model name", ""), fields.get("flags", "")])
 
 
-def _library_path(compiler: list[str]) -> pathlib.Path:
+def _library_path(compiler: list[str], source: pathlib.Path = _SOURCE) -> pathlib.Path:
+    """Where `source`'s library is cached (also used by `_fast_biot_savart` for its kernel)."""
     from ..spheres._small import cache_dir  # not at import: spheres imports source
 
     version = subprocess.run([*compiler, "--version"], capture_output=True, text=True, check=True).stdout
     digest = hashlib.sha256()
-    for part in (_SOURCE.read_bytes(), " ".join(_FLAGS).encode(), version.encode(), jax.__version__.encode(),
+    for part in (source.read_bytes(), " ".join(_FLAGS).encode(), version.encode(), jax.__version__.encode(),
                  _cpu_identity().encode()):
         digest.update(part + b"\0")
-    return cache_dir() / "native" / f"farassat_kernel_{digest.hexdigest()[:24]}.so"
+    return cache_dir() / "native" / f"{source.stem.lstrip('_')}_{digest.hexdigest()[:24]}.so"
 
 
-def _build(compiler: list[str], path: pathlib.Path) -> None:
+def _build(compiler: list[str], path: pathlib.Path, source: pathlib.Path = _SOURCE) -> None:
     """Compile to a temporary name in the same folder, then rename: atomic for concurrent builders."""
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=path.stem + ".", suffix=".tmp.so", dir=path.parent)
     os.close(handle)
     try:
-        command = [*compiler, *_FLAGS, f"-I{jax.ffi.include_dir()}", str(_SOURCE), "-o", temporary]
+        command = [*compiler, *_FLAGS, f"-I{jax.ffi.include_dir()}", str(source), "-o", temporary]
         # A compile takes seconds; a hung compiler must not hang the import (TimeoutExpired: the XLA path).
         done = subprocess.run(command, capture_output=True, text=True, timeout=600)
         if done.returncode:
@@ -113,30 +114,36 @@ def _build(compiler: list[str], path: pathlib.Path) -> None:
             os.remove(temporary)
 
 
-def _load() -> bool:
-    """Build (or find) the library and register its FFI targets once per process; False: use XLA."""
+def _load(source: pathlib.Path = _SOURCE, symbols: dict[str, str] | None = None,
+          state: dict[str, object] | None = None, kernel_name: str = "Farassat kernel") -> bool:
+    """Build (or find) the library and register its FFI targets once per process; False: use XLA.
+
+    By default this module's kernel; `_fast_biot_savart` passes its own source, symbols and state.
+    """
+    symbols = _SYMBOLS if symbols is None else symbols
+    state = _STATE if state is None else state  # looked up at call time (tests replace _STATE)
     with _LOCK:
-        if "ready" in _STATE:
-            return bool(_STATE["ready"])
+        if "ready" in state:
+            return bool(state["ready"])
         try:
             compiler = _compiler()
             if compiler is None:
                 raise RuntimeError(f"no C++ compiler found ($CXX = {os.environ.get('CXX')!r}, else `c++`)")
-            path = _library_path(compiler)
+            path = _library_path(compiler, source)
             if not path.exists():
-                _build(compiler, path)
+                _build(compiler, path, source)
             library = ctypes.cdll.LoadLibrary(str(path))
-            for target, symbol in _SYMBOLS.items():
+            for target, symbol in symbols.items():
                 jax.ffi.register_ffi_target(target, jax.ffi.pycapsule(getattr(library, symbol)), platform="cpu")
         except (OSError, RuntimeError, subprocess.SubprocessError, AttributeError) as error:
-            _STATE.update(ready=False, reason=str(error))
+            state.update(ready=False, reason=str(error))
             warnings.warn(
-                f"qsam_jax: the compiled Farassat kernel is unavailable, using the slower XLA path: {error}",
+                f"qsam_jax: the compiled {kernel_name} is unavailable, using the slower XLA path: {error}",
                 RuntimeWarning,
                 stacklevel=4,
             )
             return False
-        _STATE.update(ready=True, library=library, path=path)
+        state.update(ready=True, library=library, path=path)
         return True
 
 

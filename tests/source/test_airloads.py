@@ -8,6 +8,7 @@ eq 2.15), and none when it lies a height h above the blade; the linear lift of a
 
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 import qsam_jax as qs
 from qsam_jax.source import (
@@ -93,3 +94,20 @@ def test_lift_rate_is_the_time_derivative_of_the_lift():
     dtau = np.deg2rad(model.azimuth_step_deg) / float(state.rotor_speed_rad_s)
     centred = (np.roll(lift, -1, axis=0) - np.roll(lift, 1, axis=0)) / (2 * dtau)
     np.testing.assert_allclose(rate, centred, atol=1e-3 * np.max(np.abs(rate)))
+
+
+def test_the_compiled_biot_savart_kernel_gives_the_xla_paths_airloads(monkeypatch):
+    # The kernel (`_fast_biot_savart`) against the XLA path on a coarse model, float64, Beddoes'
+    # wake in forward flight: the same loads and lift rate to rounding.
+    from qsam_jax.source import _fast_biot_savart
+
+    if not _fast_biot_savart.native_available():
+        pytest.skip("no C++ compiler here: the compiled kernel is not built")
+    state = operating_state(AH1, 0.165, np.deg2rad(3.63))
+    model = BVISourceModel(azimuth_step_deg=6.0, span_stations=8)
+    native = blade_airloads(state, model)
+    monkeypatch.setenv("QSAM_JAX_NO_NATIVE", "1")
+    xla = blade_airloads(state, model)
+    for name in ("normal_velocity_ft_s", "lift_lb", "lift_rate_lb_s"):
+        ours, theirs = np.asarray(getattr(native, name)), np.asarray(getattr(xla, name))
+        np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12 * np.max(np.abs(theirs)))

@@ -6,6 +6,8 @@ the centre of a regular N-gon of segments inscribed in a circle of radius R,
 N Gamma tan(pi / N) / (2 pi R), which tends to the ring's Gamma / (2 R).
 """
 
+import os
+
 import hypothesis
 import hypothesis.strategies as st
 import jax
@@ -252,3 +254,90 @@ def test_refuses_a_non_positive_core_radius_and_bad_shapes():
         segment_induced_velocity(jnp.ones((1, 2)), start, end, GAMMA, 0.1)
     with pytest.raises(RuntimeError, match="core_radius"):
         jax.jit(segment_induced_velocity)(jnp.ones((1, 3)), start, end, GAMMA, -0.1).block_until_ready()
+
+
+# The compiled kernel (`_fast_biot_savart`): the XLA path's jvp, by other means.
+from qsam_jax.source import _fast_biot_savart  # noqa: E402
+
+needs_kernel = pytest.mark.skipif(
+    not _fast_biot_savart.native_available(), reason="no C++ compiler here: the compiled kernel is not built"
+)
+
+
+def helical_jvp_arguments(dtype):
+    """The helical wake with random tangents of every input (a moving, strengthening wake)."""
+    primals = helical_wake(dtype)
+    rng = np.random.default_rng(4)
+    tangents = tuple(jnp.asarray(rng.normal(size=x.shape) * float(jnp.std(x) + 1.0), dtype) for x in primals)
+    return primals, tangents
+
+
+def relative_error(ours, reference):
+    ours, reference = np.asarray(ours, np.float64), np.asarray(reference, np.float64)
+    return float(np.max(np.abs(ours - reference)) / np.max(np.abs(reference)))
+
+
+@pytest.mark.skipif(_fast_biot_savart._fast_farassat._compiler() is None
+                    or os.environ.get("QSAM_JAX_NO_NATIVE", "") not in ("", "0"),
+                    reason="no C++ compiler, or the XLA path asked for")
+def test_the_kernel_builds_wherever_a_compiler_exists():
+    assert _fast_biot_savart.native_available(), _fast_biot_savart._STATE.get("reason")
+
+
+@needs_kernel
+def test_kernel_gives_the_xla_path_velocity_and_derivative_to_rounding():
+    primals, tangents = helical_jvp_arguments(jnp.float64)
+    velocity, derivative = _fast_biot_savart.summed_velocity_jvp(primals, tangents)
+    expected, expected_derivative = _fast_biot_savart._xla_jvp(primals, tangents)
+    # Same formula and operations; only the order of the 96-term sum (and the derivative's
+    # chain-rule order) differ: a few ulps of the terms.
+    assert relative_error(velocity, expected) < 1e-12
+    assert relative_error(derivative, expected_derivative) < 1e-12
+    # float32: as close to float64 as the XLA path's own float32 (within 1.5x of its error).
+    primals32, tangents32 = (tuple(x.astype(jnp.float32) for x in xs) for xs in (primals, tangents))
+    ours32 = _fast_biot_savart.summed_velocity_jvp(primals32, tangents32)
+    xla32 = _fast_biot_savart._xla_jvp(primals32, tangents32)
+    assert ours32[0].dtype == jnp.float32
+    for ours, theirs, exact in zip(ours32, xla32, (expected, expected_derivative)):
+        assert relative_error(ours, exact) < 1.5 * relative_error(theirs, exact) + 1e-7
+
+
+@needs_kernel
+def test_kernel_under_jit_and_vmap_gives_the_same_numbers():
+    primals, tangents = helical_jvp_arguments(jnp.float64)
+    eager = _fast_biot_savart.summed_velocity_jvp(primals, tangents)
+    jitted = jax.jit(_fast_biot_savart.summed_velocity_jvp)(primals, tangents)
+    for a, b in zip(jitted, eager):
+        np.testing.assert_allclose(a, b, rtol=1e-14, atol=0)
+    # A batch of three wakes (each moved and scaled), each with its own points.
+    shift = jnp.array([0.0, 1.5, -2.0], jnp.float64)
+    batch = tuple(jnp.stack([x + s if x.ndim == 2 else x * (1.0 + s) for s in shift]) for x in primals)
+    batched = jax.vmap(_fast_biot_savart.summed_velocity_jvp, in_axes=(0, None))(batch, tangents)
+    for i in range(3):
+        alone = _fast_biot_savart.summed_velocity_jvp(tuple(x[i] for x in batch), tangents)
+        for a, b in zip(batched, alone):
+            np.testing.assert_allclose(a[i], b, rtol=1e-14, atol=0)
+
+
+@needs_kernel
+def test_kernel_gradients_are_the_xla_paths():
+    primals, tangents = helical_jvp_arguments(jnp.float64)
+    rng = np.random.default_rng(5)
+    cotangents = tuple(jnp.asarray(rng.normal(size=primals[0].shape)) for _ in range(2))
+
+    def projected(jvp):  # a scalar of the velocity and its derivative
+        return lambda p, t: sum(jnp.vdot(c, v) for c, v in zip(cotangents, jvp(p, t)))
+
+    ours = jax.grad(projected(_fast_biot_savart.summed_velocity_jvp), argnums=(0, 1))(primals, tangents)
+    theirs = jax.grad(projected(_fast_biot_savart._xla_jvp), argnums=(0, 1))(primals, tangents)
+    for a, b in zip(jax.tree.leaves(ours), jax.tree.leaves(theirs)):
+        np.testing.assert_array_equal(a, b)  # the backward pass is the XLA path's own
+
+
+def test_the_environment_variable_selects_the_xla_path(monkeypatch):
+    monkeypatch.setenv("QSAM_JAX_NO_NATIVE", "1")
+    assert not _fast_biot_savart.native_available()
+    primals, tangents = helical_jvp_arguments(jnp.float64)
+    for a, b in zip(_fast_biot_savart.summed_velocity_jvp(primals, tangents),
+                    _fast_biot_savart._xla_jvp(primals, tangents)):
+        np.testing.assert_array_equal(a, b)
