@@ -122,6 +122,12 @@ def blade_airloads(state: OperatingState, model: BVISourceModel = BVISourceModel
     stations and U_T all move with psi), not a finite difference of the sampled lift: a BVI
     impulse spans only a few 0.3 deg steps. Where Beddoes' wake puts a kink in the lift
     (`_wake`), it is a one-sided derivative.
+
+    On the CPU the Biot–Savart sum and its psi-derivative (the bulk of the work) run in a compiled
+    kernel (`_fast_biot_savart`: the XLA path's numbers to rounding, its gradients exactly, the XLA
+    path where no compiler is found or ``QSAM_JAX_NO_NATIVE=1``). Hence the jvp is taken in
+    three links (geometry, sum, lift) and the loads support reverse-mode but not nested
+    forward-mode differentiation (the kernel's `jax.custom_vjp`).
     """
     dtype = state.radius_ft.dtype
     radius_ratio, width = span_stations(model.span_stations, model.inboard_radius_ratio, dtype)
