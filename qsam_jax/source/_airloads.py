@@ -36,7 +36,8 @@ import jax.numpy as jnp
 from jax import lax
 from jaxtyping import Array, ArrayLike, Float
 
-from ._biot_savart import segment_induced_velocity
+from ._biot_savart import _checked, segment_induced_velocity
+from ._fast_biot_savart import summed_velocity_jvp
 from ._model import BVISourceModel, OperatingState
 from ._wake import TipVortexWake, prescribed_wake
 
@@ -121,24 +122,38 @@ def blade_airloads(state: OperatingState, model: BVISourceModel = BVISourceModel
     stations and U_T all move with psi), not a finite difference of the sampled lift: a BVI
     impulse spans only a few 0.3 deg steps. Where Beddoes' wake puts a kink in the lift
     (`_wake`), it is a one-sided derivative.
+
+    On the CPU the Biot–Savart sum and its psi-derivative (the bulk of the work) run in a compiled
+    kernel (`_fast_biot_savart`: the XLA path's numbers to rounding, its gradients exactly, the XLA
+    path where no compiler is found or ``QSAM_JAX_NO_NATIVE=1``). Hence the jvp is taken in
+    three links (geometry, sum, lift) and the loads support reverse-mode but not nested
+    forward-mode differentiation (the kernel's `jax.custom_vjp`).
     """
     dtype = state.radius_ft.dtype
     radius_ratio, width = span_stations(model.span_stations, model.inboard_radius_ratio, dtype)
     azimuth = 2.0 * jnp.pi / model.azimuth_steps * jnp.arange(model.azimuth_steps, dtype=dtype)
     cut = math.radians(model.near_wake_cut_deg)
 
-    def lift_and_normal_velocity(psi):
+    def geometry(psi):
         wake = _without_own_near_wake(prescribed_wake(state, psi, model), cut)
-        w = induced_normal_velocity(wake, lifting_line_points(psi, radius_ratio, state.radius_ft))
+        points = lifting_line_points(psi, radius_ratio, state.radius_ft)
+        return _checked(points, *wake.segments())  # segment_induced_velocity's checks
+
+    def lift(psi, w):
         u_t = tangential_velocity(radius_ratio, psi, state.mu, state.tip_speed_ft_s)
-        lift = blade_element_lift(
+        return blade_element_lift(
             w, u_t, state.chord_ft, width * state.radius_ft, state.density_slug_ft3, model.lift_curve_slope
         )
-        return lift, w
 
     def at_azimuth(psi):
-        (lift, w), (lift_per_rad, _) = jax.jvp(lift_and_normal_velocity, (psi,), (jnp.ones_like(psi),))
-        return w, lift, state.rotor_speed_rad_s * lift_per_rad
+        # The chain rule in three links: the geometry's psi-derivative (jvp), the Biot–Savart sum
+        # with its derivative (a compiled kernel on CPU, `_fast_biot_savart`), then the lift's.
+        one = jnp.ones_like(psi)
+        primals, tangents = jax.jvp(geometry, (psi,), (one,))
+        velocity, velocity_per_rad = summed_velocity_jvp(primals, tangents)
+        w, w_per_rad = velocity[:, 2], velocity_per_rad[:, 2]
+        lift_lb, lift_per_rad = jax.jvp(lift, (psi, w), (one, w_per_rad))
+        return w, lift_lb, state.rotor_speed_rad_s * lift_per_rad
 
     w, lift, lift_rate = lax.map(at_azimuth, azimuth, batch_size=_AZIMUTH_BATCH)
     return BladeAirloads(
