@@ -423,7 +423,7 @@ def _map(
     n_steps, n_batches = -(-n_cp // element_chunk), -(-n_obs // observer_chunk)
     mu = _state_in_grid("traj.mu", sources.mu, db.mu, valid, clamp=clamp)
     alpha = _state_in_grid("traj.alpha_tpp", sources.alpha_tpp, db.alpha_tpp, valid, clamp=clamp, units="rad")
-    stencil = _select.bilinear(db.mu, db.alpha_tpp, mu, alpha)
+    stencil = _select.bilinear(db.mu.astype(dtype), db.alpha_tpp.astype(dtype), mu, alpha)
     missing = jnp.any(~db.complete[stencil.mu_index, stencil.alpha_index] & (stencil.weight > 0) & valid[:, None])
     mu = refuse_if(mu, missing, "traj needs spheres that the sphere database does not have (complete is False "
                    "there: an unfinished build)")

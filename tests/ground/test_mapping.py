@@ -266,6 +266,10 @@ def test_float32_matches_float64(ah1):
     narrow = ground.map_noise(database(levels, np.float32), traj32, obs, n_time=None)
     assert narrow.sel_db.dtype == jnp.float32
     np.testing.assert_allclose(narrow.sel_db, wide.sel_db, atol=0.01)
+    # A float32 database (the cached small one is stored so) maps a float64 trajectory in float64.
+    mixed = ground.map_noise(database(levels, np.float32), traj, obs, n_time=None)
+    assert mixed.sel_db.dtype == jnp.float64
+    np.testing.assert_allclose(mixed.sel_db, wide.sel_db, atol=1e-4)
 
 
 def test_to_dataset(uniform, element):
