@@ -17,7 +17,6 @@ For each control point (trajectory element) n and ground observer i (Fig C.9, C.
 
 from __future__ import annotations
 
-import math
 
 import equinox as eqx
 import jax
@@ -46,11 +45,10 @@ from ._histories import resample_cubic
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import AbstractObservers
 from ._adjoint import ray_vjp
-from ._ray import Weighting, band_weighting, received_band_sum
+from ._ray import _DB, Weighting, band_weighting, received_band_sum
 
 WEIGHTINGS = ("A", "Z")
 EXPOSURES = ("arrival-spread", "revolution")
-_DB = 10.0 / math.log(10.0)  # 10 log10(x) = _DB ln(x)
 # Band centres the absorption model takes: ISO 9613-1's 50 Hz to 10 kHz nominal bands, to their
 # outer band edges (1/6 octave beyond the nominal centres).
 ABSORPTION_BANDS_HZ = (50.0 * 2.0 ** (-1 / 6), 10000.0 * 2.0 ** (1 / 6))

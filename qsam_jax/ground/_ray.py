@@ -7,9 +7,9 @@ leaving it at (psi, theta), with Doppler factor s (section 5.3.1),
 
 the band energies read on the sphere, absorbed over the ray (eq C.7) at the medium frequency and
 weighted at the shifted one. Spherical spreading (eq C.6) multiplies the sum and is left to the
-caller. `received_band_sum` computes S and, in the same pass over the bands, every partial
-derivative the mapping's gradient needs, so that reverse mode multiplies one scalar per input
-and per ray instead of reducing band vectors once for each input.
+caller. `received_band_sum` computes S; `received_band_sum_partials` S and, in the same pass
+over the bands, every partial derivative the mapping's gradient needs, so that reverse mode
+multiplies one scalar per input and per ray instead of reducing band vectors once for each input.
 """
 
 from __future__ import annotations
