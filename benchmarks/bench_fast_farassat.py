@@ -84,7 +84,7 @@ def main():
     model = BVISourceModel()
     n_t = model.samples_per_revolution
     print(f"uptime before: {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
-    print(f"compiled kernel available: {_fast_farassat.native_available()}; OpenMP threads: "
+    print(f"compiled kernel available: {_fast_farassat.KERNEL.available()}; OpenMP threads: "
           f"{os.environ.get('OMP_NUM_THREADS', 'default (all cores)')}")
     kernel = jax.jit(lambda *a: _fast_farassat.pressure_at_observers(*a, n_t=n_t))
     xla = jax.jit(lambda *a: _pressure_at_observers(*a, n_t=n_t))

@@ -12,12 +12,11 @@ as 1 / sqrt, where XLA's rsqrt may differ by an ulp); the sum over segments runs
 (SIMD lanes, then across lanes) than the XLA path's blocks of 32; the derivative is the chain
 rule of the same formula, its operations not necessarily in the order of JAX's jvp rules. So
 float64 agrees with the XLA path to rounding (~1e-13 relative, tests/source/test_biot_savart.py),
-float32 within the XLA path's own float32 error. Compiled like `_fast_farassat`'s kernel (no
--ffast-math, -ffp-contract=off) and built, cached and loaded by its functions (its docstring:
-the cache name, the atomic build, the one warning and the XLA fallback without a compiler or
-with ``QSAM_JAX_NO_NATIVE=1``, the XLA path on non-CPU backends).
+float32 within the XLA path's own float32 error. Built, cached and loaded by `qsam_jax._native`
+(its docstring: the flags, the cache name, the atomic build, the one warning and the XLA
+fallback without a compiler or with ``QSAM_JAX_NO_NATIVE=1``, the XLA path on non-CPU backends).
 
-Gradients (`jax.custom_vjp` of the primal-and-tangent function): the backward pass is
+Gradients (`_native.xla_gradient` of the primal-and-tangent function): the backward pass is
 `jax.vjp` of the XLA path's jvp, so reverse mode through `blade_airloads` is exactly the XLA
 path's. It cannot itself be differentiated in forward mode (custom_vjp). Under `vmap` the
 kernel takes the batch as a leading axis of every argument (``vmap_method="broadcast_all"``).
@@ -25,25 +24,20 @@ kernel takes the batch as a leading axis of every argument (``vmap_method="broad
 
 from __future__ import annotations
 
-import os
 import pathlib
 
 import jax
 import jax.numpy as jnp
 
-from . import _biot_savart, _fast_farassat
+from .. import _native
+from . import _biot_savart
 
-_SOURCE = pathlib.Path(__file__).with_name("_biot_savart_kernel.cc")
-_TARGETS = {jnp.dtype(jnp.float32): "qsam_biot_savart_f32", jnp.dtype(jnp.float64): "qsam_biot_savart_f64"}
-_SYMBOLS = {"qsam_biot_savart_f32": "QsamBiotSavartF32", "qsam_biot_savart_f64": "QsamBiotSavartF64"}
-_STATE: dict[str, object] = {}  # "ready": bool once decided; "library", "path", "reason"
-
-
-def native_available() -> bool:
-    """Whether `summed_velocity_jvp` runs the compiled kernel (``QSAM_JAX_NO_NATIVE=1``: never)."""
-    return os.environ.get("QSAM_JAX_NO_NATIVE", "") in ("", "0") and _fast_farassat._load(
-        _SOURCE, _SYMBOLS, _STATE, "Biot-Savart kernel"
-    )
+KERNEL = _native.NativeKernel(
+    pathlib.Path(__file__).with_name("_biot_savart_kernel.cc"),
+    {jnp.float32: ("qsam_biot_savart_f32", "QsamBiotSavartF32"),
+     jnp.float64: ("qsam_biot_savart_f64", "QsamBiotSavartF64")},
+    "Biot-Savart kernel",
+)
 
 
 def _xla_jvp(primals, tangents):
@@ -53,28 +47,14 @@ def _xla_jvp(primals, tangents):
 def _kernel(primals, tangents):
     points = primals[0]
     call = jax.ffi.ffi_call(
-        _TARGETS[jnp.dtype(points.dtype)],
+        KERNEL.target(points.dtype),
         (jax.ShapeDtypeStruct(points.shape, points.dtype),) * 2,
         vmap_method="broadcast_all",
     )
-    return call(*primals, *tangents)
+    return tuple(call(*primals, *tangents))
 
 
-@jax.custom_vjp
-def _native(primals, tangents):
-    return _kernel(primals, tangents)
-
-
-def _native_forward(primals, tangents):
-    return _kernel(primals, tangents), (primals, tangents)
-
-
-def _native_backward(residuals, cotangent):
-    _, vjp = jax.vjp(_xla_jvp, *residuals)
-    return vjp(tuple(cotangent))
-
-
-_native.defvjp(_native_forward, _native_backward)
+_native_fn = _native.xla_gradient(_kernel, _xla_jvp)
 
 
 def summed_velocity_jvp(primals, tangents):
@@ -94,9 +74,7 @@ def summed_velocity_jvp(primals, tangents):
     if (
         points.ndim != 2
         or any(jnp.dtype(x.dtype) != dtype for x in (*primals, *tangents))
-        or dtype not in _TARGETS
-        or jax.default_backend() != "cpu"
-        or not native_available()
+        or not KERNEL.runs(dtype)
     ):
         return _xla_jvp(primals, tangents)
-    return _native(primals, tangents)
+    return _native_fn(primals, tangents)

@@ -101,7 +101,7 @@ def test_the_compiled_biot_savart_kernel_gives_the_xla_paths_airloads(monkeypatc
     # wake in forward flight: the same loads and lift rate to rounding.
     from qsam_jax.source import _fast_biot_savart
 
-    if not _fast_biot_savart.native_available():
+    if not _fast_biot_savart.KERNEL.available():
         pytest.skip("no C++ compiler here: the compiled kernel is not built")
     state = operating_state(AH1, 0.165, np.deg2rad(3.63))
     model = BVISourceModel(azimuth_step_deg=6.0, span_stations=8)

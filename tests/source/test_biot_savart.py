@@ -260,7 +260,7 @@ def test_refuses_a_non_positive_core_radius_and_bad_shapes():
 from qsam_jax.source import _fast_biot_savart  # noqa: E402
 
 needs_kernel = pytest.mark.skipif(
-    not _fast_biot_savart.native_available(), reason="no C++ compiler here: the compiled kernel is not built"
+    not _fast_biot_savart.KERNEL.available(), reason="no C++ compiler here: the compiled kernel is not built"
 )
 
 
@@ -277,11 +277,11 @@ def relative_error(ours, reference):
     return float(np.max(np.abs(ours - reference)) / np.max(np.abs(reference)))
 
 
-@pytest.mark.skipif(_fast_biot_savart._fast_farassat._compiler() is None
+@pytest.mark.skipif(_fast_biot_savart._native._compiler() is None
                     or os.environ.get("QSAM_JAX_NO_NATIVE", "") not in ("", "0"),
                     reason="no C++ compiler, or the XLA path asked for")
 def test_the_kernel_builds_wherever_a_compiler_exists():
-    assert _fast_biot_savart.native_available(), _fast_biot_savart._STATE.get("reason")
+    assert _fast_biot_savart.KERNEL.available(), _fast_biot_savart.KERNEL.state.get("reason")
 
 
 @needs_kernel
@@ -336,7 +336,7 @@ def test_kernel_gradients_are_the_xla_paths():
 
 def test_the_environment_variable_selects_the_xla_path(monkeypatch):
     monkeypatch.setenv("QSAM_JAX_NO_NATIVE", "1")
-    assert not _fast_biot_savart.native_available()
+    assert not _fast_biot_savart.KERNEL.available()
     primals, tangents = helical_jvp_arguments(jnp.float64)
     for a, b in zip(_fast_biot_savart.summed_velocity_jvp(primals, tangents),
                     _fast_biot_savart._xla_jvp(primals, tangents)):

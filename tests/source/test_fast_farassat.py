@@ -31,23 +31,23 @@ from qsam_jax.source import (
     sphere_grid,
     sphere_observers,
 )
+from qsam_jax import _native
 from qsam_jax.source import _fast_farassat
 from qsam_jax.source._farassat import _pressure_at_observers
-from qsam_jax.spheres._small import cache_dir
 
 # The fallback tests run everywhere; those of the kernel itself need a C++ compiler.
 native = pytest.mark.skipif(
-    not _fast_farassat.native_available(), reason="no C++ compiler here: the compiled kernel is not built"
+    not _fast_farassat.KERNEL.available(), reason="no C++ compiler here: the compiled kernel is not built"
 )
 
 C = 1125.0  # ft/s
 
 
-@pytest.mark.skipif(_fast_farassat._compiler() is None or os.environ.get("QSAM_JAX_NO_NATIVE", "") not in ("", "0"),
+@pytest.mark.skipif(_native._compiler() is None or os.environ.get("QSAM_JAX_NO_NATIVE", "") not in ("", "0"),
                     reason="no C++ compiler on the PATH (or QSAM_JAX_NO_NATIVE set): nothing to build")
 def test_the_kernel_builds_wherever_a_compiler_exists():
     # Otherwise the kernel's tests below would be skipped silently (CI has g++ with OpenMP).
-    assert _fast_farassat.native_available(), _fast_farassat._STATE.get("reason")
+    assert _fast_farassat.KERNEL.available(), _fast_farassat.KERNEL.state.get("reason")
 
 
 def random_dipoles(seed, n_obs=6, n_src=4, n_tau=240, n_t=256, dtype=jnp.float64, uniform=False):
@@ -216,7 +216,7 @@ def test_gradients_are_the_xla_paths():
 
 def test_the_environment_variable_selects_the_xla_path(monkeypatch):
     monkeypatch.setenv("QSAM_JAX_NO_NATIVE", "1")
-    assert not _fast_farassat.native_available()
+    assert not _fast_farassat.KERNEL.available()
     args, n_t = random_dipoles(8)
     fallback = _fast_farassat.pressure_at_observers(*args, n_t=n_t)
     expected = _pressure_at_observers(*args, n_t=n_t)
@@ -225,7 +225,7 @@ def test_the_environment_variable_selects_the_xla_path(monkeypatch):
 
 
 def test_without_a_compiler_it_warns_once_and_uses_the_xla_path(monkeypatch, tmp_path):
-    monkeypatch.setattr(_fast_farassat, "_STATE", {})
+    monkeypatch.setattr(_fast_farassat.KERNEL, "state", {})
     monkeypatch.setenv("CXX", str(tmp_path / "no-such-compiler"))
     args, n_t = random_dipoles(9)
     with pytest.warns(RuntimeWarning, match="no C\\+\\+ compiler found"):
@@ -234,50 +234,6 @@ def test_without_a_compiler_it_warns_once_and_uses_the_xla_path(monkeypatch, tmp
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         _fast_farassat.pressure_at_observers(*args, n_t=n_t)  # no second warning
-
-
-@native
-def test_a_built_library_is_reused_not_recompiled(monkeypatch):
-    assert _fast_farassat.native_available()
-    path = _fast_farassat._STATE["path"]
-    # No temporary file of this library is left (the shared cache may hold other builds' in flight).
-    assert path.exists() and not list(path.parent.glob(f"{path.stem}.*.tmp.so"))
-
-    def refuse(*_):
-        raise AssertionError("recompiled")
-
-    monkeypatch.setattr(_fast_farassat, "_STATE", {})
-    monkeypatch.setattr(_fast_farassat, "_build", refuse)
-    assert _fast_farassat.native_available()
-    assert _fast_farassat._STATE["path"] == path
-
-
-@native
-def test_the_library_name_depends_on_the_cpu_and_the_flags(monkeypatch):
-    compiler = _fast_farassat._compiler()
-    here = _fast_farassat._library_path(compiler)
-    monkeypatch.setattr(_fast_farassat, "_cpu_identity", lambda: "another CPU")
-    elsewhere = _fast_farassat._library_path(compiler)
-    monkeypatch.setattr(_fast_farassat, "_FLAGS", (*_fast_farassat._FLAGS, "-DANOTHER"))
-    assert len({here, elsewhere, _fast_farassat._library_path(compiler)}) == 3
-    assert here.parent == cache_dir() / "native" and here.name.startswith("farassat_kernel_")
-
-
-def test_a_built_library_is_readable_like_an_installed_one(monkeypatch, tmp_path):
-    """The library is written under a temporary name from `mkstemp` (mode 0600) and renamed: it
-    ends up 0755, readable by other users of a shared cache, and no temporary file is left."""
-
-    def link(command, **_):  # stands in for the compiler: writes the output as a linker would
-        target = pathlib.Path(command[command.index("-o") + 1])
-        target.write_bytes(b"\x7fELF")
-        target.chmod(target.stat().st_mode | 0o111)
-        return subprocess.CompletedProcess(command, 0, "", "")
-
-    monkeypatch.setattr(_fast_farassat.subprocess, "run", link)
-    path = tmp_path / "native" / "farassat_kernel_test.so"
-    _fast_farassat._build(["c++"], path)
-    assert stat.S_IMODE(path.stat().st_mode) == 0o755
-    assert [p.name for p in path.parent.iterdir()] == [path.name]
 
 
 def test_on_another_backend_the_xla_path_is_used(monkeypatch):

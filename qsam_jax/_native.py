@@ -1,0 +1,192 @@
+"""Compiled CPU kernels (XLA FFI): built on first use, cached, loaded once, with an XLA fallback.
+
+A `NativeKernel` is one C++ source file next to the module that calls it, exporting one XLA FFI
+handler per float dtype. Its first use in a process compiles the source with the system C++
+compiler ($CXX, else ``c++``) at `FLAGS` (OpenMP threads; ``OMP_NUM_THREADS`` sets how many;
+``-march=native``) into ``qsam_jax.spheres.cache_dir() / "native"`` (``$QSAM_JAX_CACHE``,
+``$XDG_CACHE_HOME/qsam_jax`` or ``~/.cache/qsam_jax``), under a name hashing the source, the
+flags, the compiler's version, the JAX version (its FFI headers) and the CPU (machine, model name
+and instruction-set flags: a ``-march=native`` library must not run on another CPU). The library
+is written under a temporary name and renamed, so concurrent builds (spawned build workers)
+never load a half-written file. A compiler without OpenMP gets a second, single-threaded build
+(the kernels' ``#pragma omp`` lines are then ignored). If the compiler is missing or fails, one
+warning names the reason and the caller's XLA path is used; ``QSAM_JAX_NO_NATIVE=1`` asks for
+the XLA path. The FFI targets are registered for the CPU only, so `NativeKernel.runs` is False
+on another default backend.
+
+The kernels are compiled without -ffast-math and with -ffp-contract=off (no fused multiply-adds
+the XLA paths would not make either; -fno-math-errno and -fno-trapping-math only let sqrt, floor
+and ceil vectorise), so that each performs its XLA path's floating-point operations.
+
+`xla_gradient` pairs a kernel with its XLA path for reverse mode: the forward pass is the kernel,
+the backward pass `jax.vjp` of the XLA path (which recomputes the forward pass), so gradients
+are exactly the XLA path's; forward mode (`jax.jvp`) is not available through it.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import pathlib
+import platform
+import shlex
+import shutil
+import subprocess
+import tempfile
+import threading
+import warnings
+from collections.abc import Callable, Sequence
+
+import jax
+import jax.numpy as jnp
+
+FLAGS = (
+    "-O3", "-march=native", "-std=c++17", "-shared", "-fPIC", "-fopenmp",
+    "-fno-math-errno", "-fno-trapping-math", "-ffp-contract=off",
+)
+COMPILE_TIMEOUT_S = 600  # a compile takes seconds; a hung compiler must not hang the caller
+_LOCK = threading.Lock()
+
+
+def _compiler() -> list[str] | None:
+    command = shlex.split(os.environ.get("CXX", "")) or ["c++"]
+    return command if shutil.which(command[0]) else None
+
+
+def _cpu_identity() -> str:
+    """The machine, the CPU model name and its instruction-set flags (Linux: /proc/cpuinfo)."""
+    fields = {}
+    try:
+        for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            fields.setdefault(key.strip(), value.strip())
+    except OSError:
+        pass
+    return "|".join([platform.machine(), platform.processor(), fields.get("model name", ""), fields.get("flags", "")])
+
+
+def _library_path(compiler: list[str], source: pathlib.Path, flags: Sequence[str]) -> pathlib.Path:
+    """Where `source`'s library built by `compiler` at `flags` is cached."""
+    from .spheres._small import cache_dir  # not at import: spheres imports source, which imports this
+
+    version = subprocess.run([*compiler, "--version"], capture_output=True, text=True, check=True).stdout
+    digest = hashlib.sha256()
+    for part in (source.read_bytes(), " ".join(flags).encode(), version.encode(), jax.__version__.encode(),
+                 _cpu_identity().encode()):
+        digest.update(part + b"\0")
+    return cache_dir() / "native" / f"{source.stem.lstrip('_')}_{digest.hexdigest()[:24]}.so"
+
+
+def _build(compiler: list[str], path: pathlib.Path, source: pathlib.Path, flags: Sequence[str]) -> None:
+    """Compile to a temporary name in the same folder, then rename: atomic for concurrent builders."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=path.stem + ".", suffix=".tmp.so", dir=path.parent)
+    os.close(handle)
+    try:
+        command = [*compiler, *flags, f"-I{jax.ffi.include_dir()}", str(source), "-o", temporary]
+        done = subprocess.run(command, capture_output=True, text=True, timeout=COMPILE_TIMEOUT_S)
+        if done.returncode:
+            raise RuntimeError(f"`{' '.join(command)}` failed:\n{done.stderr[-2000:]}")
+        # mkstemp made it 0600 and the linker only adds execute bits: make the library readable
+        # by whoever may read the cache folder, as an installed shared library is.
+        os.chmod(temporary, 0o755)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+
+
+def _built_library(compiler: list[str], source: pathlib.Path) -> pathlib.Path:
+    """The cached library of `source`, built if missing: with OpenMP, else (a compiler without
+    it, as Apple's clang) single-threaded, with one warning saying so."""
+    serial_flags = tuple(f for f in FLAGS if f != "-fopenmp")
+    threaded, serial = (_library_path(compiler, source, flags) for flags in (FLAGS, serial_flags))
+    for path in (threaded, serial):
+        if path.exists():
+            return path
+    try:
+        _build(compiler, threaded, source, FLAGS)
+        return threaded
+    except RuntimeError as threaded_error:
+        try:
+            _build(compiler, serial, source, serial_flags)
+        except RuntimeError:
+            raise threaded_error from None  # not OpenMP's fault: report the first failure
+    warnings.warn(f"qsam_jax: {source.name} built without OpenMP (it failed with -fopenmp), so it runs on one "
+                  "thread", RuntimeWarning, stacklevel=5)
+    return serial
+
+
+class NativeKernel:
+    """The FFI targets of one C++ source: ``targets`` maps each float dtype to (target, symbol).
+
+    `runs(dtype)` says whether calls in `dtype` go to the compiled kernel (built and registered
+    on the first ask, once per process); `target(dtype)` is the name to `jax.ffi.ffi_call`.
+    `state` holds "ready" once decided, then "path" or "reason".
+    """
+
+    def __init__(self, source: pathlib.Path, targets: dict, name: str):
+        self.source = source
+        self.targets = {jnp.dtype(dtype): pair for dtype, pair in targets.items()}
+        self.name = name
+        self.state: dict[str, object] = {}
+
+    def available(self) -> bool:
+        """Whether the library is built and its targets registered (``QSAM_JAX_NO_NATIVE=1``: never)."""
+        return os.environ.get("QSAM_JAX_NO_NATIVE", "") in ("", "0") and self._load()
+
+    def runs(self, dtype) -> bool:
+        """Whether a call in `dtype` uses the kernel: a float dtype it has, on the CPU backend."""
+        return jnp.dtype(dtype) in self.targets and jax.default_backend() == "cpu" and self.available()
+
+    def target(self, dtype) -> str:
+        return self.targets[jnp.dtype(dtype)][0]
+
+    def _load(self) -> bool:
+        with _LOCK:
+            if "ready" in self.state:
+                return bool(self.state["ready"])
+            try:
+                compiler = _compiler()
+                if compiler is None:
+                    raise RuntimeError(f"no C++ compiler found ($CXX = {os.environ.get('CXX')!r}, else `c++`)")
+                path = _built_library(compiler, self.source)
+                library = ctypes.cdll.LoadLibrary(str(path))
+                for target, symbol in self.targets.values():
+                    jax.ffi.register_ffi_target(target, jax.ffi.pycapsule(getattr(library, symbol)), platform="cpu")
+            except (OSError, RuntimeError, subprocess.SubprocessError, AttributeError) as error:
+                self.state.update(ready=False, reason=str(error))
+                warnings.warn(
+                    f"qsam_jax: the compiled {self.name} is unavailable, using the slower XLA path: {error}",
+                    RuntimeWarning,
+                    stacklevel=5,
+                )
+                return False
+            self.state.update(ready=True, path=path)
+            return True
+
+
+def xla_gradient(kernel: Callable, xla: Callable, nondiff_argnums: tuple[int, ...] = ()) -> Callable:
+    """`kernel` with the reverse mode of `xla` (same arguments, same results to rounding).
+
+    The returned function is a `jax.custom_vjp`: its forward pass calls `kernel`, its backward
+    pass `jax.vjp` of `xla` at the same arguments (`nondiff_argnums`: static ones, passed to both).
+    """
+    function = jax.custom_vjp(kernel, nondiff_argnums=nondiff_argnums)
+
+    def forward(*args):
+        return kernel(*args), tuple(a for i, a in enumerate(args) if i not in nondiff_argnums)
+
+    def backward(*args):
+        *static, differentiable, cotangent = args
+
+        def at(*values):
+            static_it, values_it = iter(static), iter(values)
+            n = len(static) + len(values)
+            return xla(*(next(static_it) if i in nondiff_argnums else next(values_it) for i in range(n)))
+
+        return jax.vjp(at, *differentiable)[1](cotangent)
+
+    function.defvjp(forward, backward)
+    return function
