@@ -8,6 +8,7 @@ function over the cases (`jax.lax.map`), not one compilation per approach.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import NamedTuple
 
@@ -99,16 +100,20 @@ class _SweepOptions(NamedTuple):
     map_kwargs: tuple
 
 
-_PROGRESS: list = []  # the progress bar of the sweep running now (innermost last), for the callback
+# The progress bars of the sweeps running now, by id: the compiled sweep carries its bar's id as
+# a traced argument (no recompilation per call), so sweeps from several threads keep their own.
+_BARS: dict[int, tqdm] = {}
+_BAR_IDS = itertools.count()
 
 
-def _advance(_) -> None:
-    if _PROGRESS and _PROGRESS[-1] is not None:
-        _PROGRESS[-1].update(1)
+def _advance(bar_id, _) -> None:
+    bar = _BARS.get(int(bar_id))
+    if bar is not None:
+        bar.update(1)
 
 
 @eqx.filter_jit
-def _sweep(static: _SweepOptions, cases, db, ac, obs):
+def _sweep(static: _SweepOptions, cases, db, ac, obs, bar_id):
     """SEL (n_cases, n_obs) and SEL_av (n_cases,) of every case, one compiled map over the cases.
 
     Module level, so that calls with the same options and shapes reuse the compilation: the
@@ -132,7 +137,7 @@ def _sweep(static: _SweepOptions, cases, db, ac, obs):
         )
         noise = map_noise(db, traj, obs, n_time=None, **kwargs)
         if static.progress:
-            jax.debug.callback(_advance, noise.sel_av_db)
+            jax.debug.callback(_advance, bar_id, noise.sel_av_db)
         return noise.sel_db, noise.sel_av_db
 
     return jax.lax.map(one, cases, batch_size=static.batch_size)
@@ -252,14 +257,15 @@ def sel_av_map(
         wind_kt=float(wind.flat[0]) if uniform_wind else None, batch_size=int(batch_size), progress=bool(progress),
         map_kwargs=tuple(sorted(map_kwargs.items())),
     )
-    bar = tqdm(total=mu.size, desc="sel_av_map", unit="approach") if progress else None
-    _PROGRESS.append(bar)
+    bar_id = next(_BAR_IDS)
+    if progress:
+        _BARS[bar_id] = tqdm(total=mu.size, desc="sel_av_map", unit="approach")
     try:
-        sel, sel_av = _sweep(static, cases, db, ac, obs)
+        sel, sel_av = _sweep(static, cases, db, ac, obs, jnp.asarray(bar_id, jnp.int32))
         if is_concrete(sel_av):  # not under a transformation (jax.grad of the sweep)
             jax.block_until_ready(sel_av)
     finally:
-        _PROGRESS.pop()
+        bar = _BARS.pop(bar_id, None)
         if bar is not None:
             bar.close()
     weighting = map_kwargs.get("weighting", "A")

@@ -139,3 +139,39 @@ def test_repeated_sweeps_reuse_the_compiled_map_and_differentiate(db, ah1, monke
     direction = jnp.asarray(np.random.default_rng(2).normal(size=db.spl_db.shape))
     fd = central_difference(lambda t: value(db.spl_db + t * direction), 0.0, step=1e-4)
     np.testing.assert_allclose(jnp.vdot(grad, direction), fd, rtol=1e-6)
+
+
+def test_sweeps_in_two_threads_each_advance_their_own_progress_bar(db, ah1, monkeypatch):
+    """Each sweep's progress callback finds its own bar (by an id the compiled sweep carries),
+    so concurrent sweeps do not advance each other's."""
+    import threading
+
+    from qsam_jax.ground import _studies
+
+    bars = []
+
+    class Recorded:
+        def __init__(self, total, **_):
+            self.total, self.n = total, 0
+            bars.append(self)
+
+        def update(self, k):
+            self.n += k
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(_studies, "tqdm", Recorded)
+    start = threading.Barrier(2)
+
+    def sweep(mu):
+        start.wait()
+        ground.sel_av_map(db, ah1, mu, gamma_deg=-6.0, obs=PLANE, progress=True)
+
+    threads = [threading.Thread(target=sweep, args=(np.full(n, _mu_of(ah1, 73.0)),)) for n in (1, 3)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert sorted((bar.total, bar.n) for bar in bars) == [(1, 1), (3, 3)]
+    assert not _studies._BARS
