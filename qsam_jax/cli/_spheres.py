@@ -10,6 +10,7 @@ import sys
 import numpy as np
 
 from .. import aircraft, spheres, units
+from ..spheres._build import PrecisionMismatchError
 from .._validation import check_range
 from . import _args, _pending
 
@@ -31,7 +32,8 @@ def add_parser(subparsers) -> None:
             "Spheres are saved in DB.parts as they complete; running the same command again after an "
             "interruption resumes; a second build of the same DB is refused while one runs. Values are a "
             "number, a comma list or a range A:B:N; write negative lists with '=', e.g. --alpha-deg=-2:6:9. "
-            "--thrust-coefficient and --hover-tip-mach with two or more values are axes of the database."
+            "--thrust-coefficient and --hover-tip-mach with two or more values are axes of the database. "
+            "The spheres are computed in float32 unless --float64 is given; the database's arrays are float64."
         ),
     )
     build.add_argument(
@@ -64,6 +66,12 @@ def add_parser(subparsers) -> None:
         "--radius-r", type=float, default=25.0, help="sphere radius in rotor radii (default 25, as in chapter 5)"
     )
     build.add_argument("--chunk", type=int, help="grid points per task sent to a worker (default 1)")
+    build.add_argument(
+        "--float64",
+        action="store_true",
+        help="compute the spheres in float64 (default float32: within 0.0005 dB of float64 within 30 dB of "
+        "the maximum, in about half the time); a build resumes only in the precision it started in",
+    )
     build.add_argument("--no-progress", action="store_true", help="no progress bar")
     build.set_defaults(run=run_build)
 
@@ -129,9 +137,13 @@ def run_build(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             progress=not args.no_progress,
             chunk=args.chunk,
+            float64=args.float64,
             model={"radius_r": radius_r},
             **rotor,
         )
+    except PrecisionMismatchError as error:  # name the option, not the library's keyword
+        hint = "add --float64" if error.float64 else "leave out --float64"
+        raise PrecisionMismatchError(error.what, error.float64, hint=f"{hint} to use it") from None
     except KeyboardInterrupt:  # Ctrl-C: say where the work is, not a traceback
         print(
             f"qsam spheres build: interrupted; the spheres saved so far are in {args.out}.parts, "

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import importlib
+import json
 import math
 import multiprocessing
 import os
@@ -226,6 +227,9 @@ def _rotor_grid(name: str, values) -> np.ndarray | float | None:
 def _finished(path: pathlib.Path, manifest: dict) -> SphereDatabase:
     existing = load(path)
     if not _is_same_build(existing, manifest):
+        x64 = json.loads(manifest["model_json"])["float64"]
+        if _is_same_build(existing, _with_precision(manifest, not x64)):
+            raise PrecisionMismatchError(f"{path} already holds this sphere database", not x64)
         raise ValueError(f"{path} already holds a different sphere database; remove it or build to another path")
     return existing
 
@@ -243,6 +247,7 @@ def build(
     scheduler: str | None = None,
     progress: bool = True,
     chunk: int | None = None,
+    float64: bool | None = None,
     **sphere_kwargs,
 ) -> SphereDatabase:
     """Compute the spheres of every grid point and write the database to `path` (netCDF).
@@ -266,12 +271,18 @@ def build(
       ``"tcp://10.0.0.1:8786"`` (its workers need qsam_jax and `sphere_fn` installed).
     - `progress`: show a progress bar with ETA (tqdm); `chunk`: grid points per task sent to a
       worker (default 1; more spares task overhead for cheap spheres).
+    - `float64`: compute the spheres in float64 (True) or float32 (False); None (the default):
+      in this process's JAX precision (`jax_enable_x64`). The source model's float32 spheres
+      agree with its float64 ones to 0.0005 dB within 30 dB of the maximum (tests/source), in
+      about half the time. Only the spheres' computation is in that precision: the database's
+      arrays are in the caller's (float64 under `jax_enable_x64`), its grid exact.
     - `sphere_kwargs`: JSON-serialisable parameters for `sphere_fn`; with its name, the float
-      precision and the library version they are the database's `model_json` (so is a single
-      C_T or M_H, as one of them; grids are the database's axes).
+      precision (``"float64"``: true or false) and the library version they are the database's
+      `model_json` (so is a single C_T or M_H, as one of them; grids are the database's axes).
 
     **Resuming:** calling `build` again with the same arguments resumes an interrupted build:
     saved spheres that verify are kept, anything damaged or half-written is computed again.
+    A build resumes only in the float precision it was started in.
     The result is identical (same `checksum`) to an uninterrupted build. A finished database at
     `path` made with the same arguments is loaded and returned.
 
@@ -281,8 +292,10 @@ def build(
 
     **Raises:** `ValueError` for a bad grid or option, a parts folder or file at `path` that
     belongs to a different database, or a sphere with non-finite levels or a layout unlike the
-    others; `BuildLockedError` (a `FileExistsError`) while another build holds the folder's lock,
-    naming the lock file, its holder and how to clear a stale lock; `NotImplementedError` if
+    others; `PrecisionMismatchError` (a `ValueError`) for a database or parts folder at `path`
+    that is this one computed in the other float precision; `BuildLockedError` (a
+    `FileExistsError`) while another build holds the folder's lock, naming the lock file, its
+    holder and how to clear a stale lock; `NotImplementedError` if
     `sphere_fn` is None and the source model is not available; whatever `sphere_fn` raises (with
     a note saying where the saved spheres are).
     """
@@ -304,7 +317,9 @@ def build(
         raise ValueError(f"chunk = {chunk!r} must be None or a positive integer")
     model_to_json(sphere_kwargs, argument="sphere_kwargs")
     sphere_fn = default_sphere_fn() if sphere_fn is None else sphere_fn
-    x64 = bool(jax.config.jax_enable_x64)
+    if float64 is not None and not isinstance(float64, bool):
+        raise ValueError(f"float64 = {float64!r} must be None, True or False")
+    x64 = bool(jax.config.jax_enable_x64) if float64 is None else float64
     model = {
         "sphere_fn": f"{sphere_fn.__module__}:{sphere_fn.__qualname__}",
         "sphere_kwargs": sphere_kwargs,
@@ -333,8 +348,36 @@ def build(
     return db
 
 
+class PrecisionMismatchError(ValueError):
+    """The database or unfinished build at the path is this one computed in the other float precision."""
+
+    def __init__(self, what: str, float64: bool, hint: str | None = None):
+        self.what, self.float64 = what, float64  # float64: the precision of what is there
+        hint = hint or f"pass float64={float64} to use it"
+        super().__init__(f"{what}, computed in {_precision(float64)}: {hint}, or remove it or build to another path")
+
+
+def _check_precision(folder: pathlib.Path, manifest: dict) -> None:
+    """Refuse to resume, in the other float precision, a build that is otherwise this one."""
+    if not (folder / _parts.MANIFEST).is_file():
+        return
+    x64 = json.loads(manifest["model_json"])["float64"]
+    if _parts.read_manifest(folder) == _with_precision(manifest, not x64):
+        raise PrecisionMismatchError(f"{folder} holds an unfinished build of this database", not x64)
+
+
+def _with_precision(manifest: dict, x64: bool) -> dict:
+    """`manifest` with its model's float precision set to float64 (`x64`) or float32."""
+    return {**manifest, "model_json": model_to_json({**json.loads(manifest["model_json"]), "float64": x64})}
+
+
+def _precision(x64: bool) -> str:
+    return "float64" if x64 else "float32"
+
+
 def _build_locked(path, folder, manifest, ac, model, sphere_fn, workers, scheduler, progress, chunk, x64):
     """`build`'s work, holding the lock of `folder`: compute the missing spheres, then write the database."""
+    _check_precision(folder, manifest)
     _parts.open_folder(folder, manifest)
     done = _parts.completed(folder, manifest)
     grid = _parts.grid_shape(manifest)

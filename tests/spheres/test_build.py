@@ -20,6 +20,7 @@ import pytest
 
 import qsam_jax as qs
 from qsam_jax.spheres import BuildLockedError, build, build_status, load
+from qsam_jax.spheres._build import PrecisionMismatchError
 from qsam_jax.spheres._parts import locked
 
 MU = [0.10, 0.15, 0.20]
@@ -201,6 +202,25 @@ def test_a_build_refuses_to_mix_with_another_database(reference, tmp_path, monke
         _build(finished, n_theta=4)
 
 
+def test_a_float32_build_stores_float32_spheres_in_float64_and_resumes_only_in_float32(
+    reference, tmp_path, monkeypatch
+):
+    path = tmp_path / "db.nc"
+    monkeypatch.setenv(STOP, f"interrupt {MU[1]!r}")
+    with pytest.raises(KeyboardInterrupt):
+        _build(path, float64=False)
+    with pytest.raises(PrecisionMismatchError, match="unfinished build of .*, computed in float32: pass float64=False"):
+        _build(path)
+    monkeypatch.delenv(STOP)
+    single = _build(path, float64=False)
+    assert '"float64":false' in single.model_json and single.spl_db.dtype == jnp.float64
+    # The analytic sphere rounded once to float32: the float64 reference to float32's 6e-8 relative.
+    np.testing.assert_array_equal(single.spl_db, np.asarray(reference.spl_db).astype(np.float32))
+    np.testing.assert_array_equal(single.mu, reference.mu)  # the grid exact, not rounded
+    with pytest.raises(PrecisionMismatchError, match="already holds this sphere database, computed in float32"):
+        _build(path, float64=True)
+
+
 def test_bad_spheres_and_options_are_refused(tmp_path, monkeypatch):
     ac = qs.aircraft.load("AH-1")
     with pytest.raises(ValueError, match=r"the sphere at mu = 0\.1, alpha_tpp = .* non-finite"):
@@ -209,6 +229,7 @@ def test_bad_spheres_and_options_are_refused(tmp_path, monkeypatch):
         ({"workers": 0}, "workers"),
         ({"workers": 2, "scheduler": "tcp://localhost:8786"}, "not both"),
         ({"chunk": 0}, "chunk"),
+        ({"float64": 1}, "float64"),
         ({"solver": object()}, "sphere_kwargs"),
         ({"mu": [0.2, 0.1]}, "mu must be strictly ascending"),
     ]:

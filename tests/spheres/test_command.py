@@ -134,3 +134,26 @@ def test_build_refused_by_the_lock_of_a_running_build_exits_1_on_one_line(capsys
     with locked(folder):
         code, _, err = _run(capsys, "spheres", "build", "AH-1", *GRID, "--out", str(path), "--no-progress")
     assert code == 1 and err.count("\n") == 1 and "build.lock" in err and "stale" in err
+
+
+def test_build_computes_in_float32_unless_asked_and_resumes_only_in_its_precision(
+    capsys, source_model, tmp_path, monkeypatch
+):
+    path, build = tmp_path / "db.nc", ("spheres", "build", "AH-1", *GRID, "--no-progress")
+    monkeypatch.setenv(STOP, f"interrupt {float(np.linspace(0.1, 0.2, 3)[1])!r}")
+    assert _run(capsys, *build, "--out", str(path))[0] == 130
+    code, _, err = _run(capsys, *build, "--out", str(path), "--float64")
+    assert code == 2 and err.count("\n") == 1 and "computed in float32: leave out --float64 to use it" in err, err
+    monkeypatch.delenv(STOP)
+    assert _run(capsys, *build, "--out", str(path))[0] == 0
+    single = qs.spheres.load(path)
+    assert '"float64":false' in single.model_json and single.spl_db.dtype == np.float64
+    code, _, err = _run(capsys, *build, "--out", str(path), "--float64")
+    assert code == 2 and err.count("\n") == 1 and "already holds this sphere database" in err and "leave out" in err
+    assert _run(capsys, *build, "--out", str(tmp_path / "double.nc"), "--float64")[0] == 0
+    double = qs.spheres.load(tmp_path / "double.nc")
+    assert '"float64":true' in double.model_json
+    np.testing.assert_array_equal(single.spl_db, np.asarray(double.spl_db).astype(np.float32))
+    assert not np.array_equal(single.spl_db, double.spl_db)
+    code, _, err = _run(capsys, *build, "--out", str(tmp_path / "double.nc"))
+    assert code == 2 and "computed in float64: add --float64 to use it" in err
