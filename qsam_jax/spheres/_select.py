@@ -153,15 +153,21 @@ def _stencil(mu_grid, alpha_grid, mu, alpha_tpp, drag_coefficient, axes: Sequenc
     return stencil, outside
 
 
-def _check_axes(complete: Bool[Array, "n_mu n_alpha *axes"], axes: Sequence[Axis]) -> None:
-    """Refuse a database whose grid has more (or fewer) axes than (mu, alpha_TPP) and `axes`."""
-    if complete.ndim != 2 + len(axes):
-        raise ValueError(
-            f"the sphere database has {complete.ndim - 2} C_T / M_H grid axis(es) besides (mu, alpha_tpp) (complete "
-            f"has shape {complete.shape}), and queries were given for {len(axes)}: the ground mapping needs a "
-            "database over (mu, alpha_tpp) alone; take its slice at one C_T and M_H with "
-            "db.at(thrust_coefficient=..., hover_tip_mach=...)"
-        )
+def _check_axes(complete: Bool[Array, "n_mu n_alpha *axes"], axes: Sequence[Axis], caller: str) -> None:
+    """Refuse a database whose grid has more (or fewer) axes than (mu, alpha_TPP) and `axes`;
+    `caller` says who needs them (`select`: queries for each axis; the ground mapping: none)."""
+    if complete.ndim == 2 + len(axes):
+        return
+    found = (
+        f"the sphere database has {complete.ndim - 2} C_T / M_H grid axis(es) besides (mu, alpha_tpp) (complete "
+        f"has shape {complete.shape}), and queries were given for {len(axes)}"
+    )
+    if caller == "select":
+        raise ValueError(f"{found}: select needs one query for each C_T / M_H axis, in the grid's order")
+    raise ValueError(
+        f"{found}: {caller} needs a database over (mu, alpha_tpp) alone; take its slice at one C_T and M_H "
+        "with db.at(thrust_coefficient=..., hover_tip_mach=...)"
+    )
 
 
 def select(
@@ -187,7 +193,7 @@ def select(
 
     **Raises:** `ValueError` if `axes` does not give a value for each axis of the grid past alpha_TPP.
     """
-    _check_axes(complete, axes)
+    _check_axes(complete, axes, "select")
     return _select(mu_grid, alpha_grid, spl_db, complete, drag_coefficient, mu, alpha_tpp, tuple(map(tuple, axes)),
                    method=method, clamp=clamp)
 
@@ -266,7 +272,7 @@ def select_energy(
     alpha_TPP (so a database with C_T or M_H axes given without them, as to the ground mapping,
     is refused with how to take its slice at one C_T and M_H).
     """
-    _check_axes(complete, axes)
+    _check_axes(complete, axes, "the ground mapping")
     grids = tuple(grid for grid, _ in axes)
 
     def weights(*state):

@@ -335,6 +335,9 @@ def test_the_ground_mappings_selection_refuses_c_t_and_m_h_axes_and_says_how_to_
     with pytest.raises(ValueError, match=r"2 C_T / M_H grid axis\(es\) .*ground mapping .*db\.at\(thrust_coeff"):
         _select.select_energy(rotor_db.mu, rotor_db.alpha_tpp, table, rotor_db.complete, rotor_db.drag_coefficient,
                               jnp.array([0.15]), jnp.array([0.0]), method="bilinear", clamp=False)  # fmt: skip
+    with pytest.raises(ValueError, match=r"2 C_T / M_H grid axis\(es\) .*for 0: select needs one query for each"):
+        _select.select(rotor_db.mu, rotor_db.alpha_tpp, rotor_db.spl_db, rotor_db.complete, rotor_db.drag_coefficient,
+                       jnp.array([0.15]), jnp.array([0.0]), method="bilinear", clamp=False)  # fmt: skip
     with pytest.raises(ValueError, match=r"map_noise needs .* alone, .*a C_T axis \(0\.004 to 0\.0065, 3 values\) and "
                                          r"a M_H axis .*db\.at\(thrust_coefficient=\.\.\., hover_tip_mach=\.\.\.\)"):
         rotor_db.check_mu_alpha_only("map_noise")
