@@ -33,10 +33,12 @@ enum { kStartFloor, kStartFraction, kRatioHi, kRatioLo, kSoundSpeedSteps, kWindo
 
 template <typename T>
 inline int32_t to_int32(T x) {
-  // XLA's float -> s32 conversion saturates and sends NaN to 0; so does this.
+  // XLA's float -> s32 conversion saturates (x >= 2^31 gives INT32_MAX, in float32 and float64
+  // alike) and sends NaN to 0; so does this. Below 2^31 the truncation is exact.
   if (!(x == x)) return 0;
-  const T top = static_cast<T>(2147483520.0), bottom = static_cast<T>(-2147483648.0);
-  return static_cast<int32_t>(std::min(std::max(x, bottom), top));
+  const T two_31 = static_cast<T>(2147483648.0);
+  if (x >= two_31) return std::numeric_limits<int32_t>::max();
+  return static_cast<int32_t>(std::max(x, -two_31));
 }
 
 // Values written per interval at once in the merge (intervals are a few grid steps long).
