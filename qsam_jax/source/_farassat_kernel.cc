@@ -2,8 +2,9 @@
 // kernel (XLA FFI) computing what qsam_jax.source._farassat._pressure_at_observers computes,
 // with the same floating-point operations in the same order (see _fast_farassat.py).
 //
-// Per observer (threads: OpenMP over observers), per source, in two passes over the source
-// samples k:
+// Per observer (threads: OpenMP over blocks of kBlock observers, each source taken for all the
+// observers of a block in turn, so that its samples stay in the core's cache), per source, in
+// two passes over the source samples k:
 //   1. the relative delay, knot index c_k / offset delta_k (`_knot_grid`) and 1 - M_r at every
 //      sample (the least 1 - M_r is taken over all of them);
 //   2. the pressure (eq 2.19, `_dipole_pressure`) only at the samples whose cubic reaches the
@@ -44,13 +45,18 @@ inline int32_t to_int32(T x) {
 // Values written per interval at once in the merge (intervals are a few grid steps long).
 constexpr int32_t kLanes = 8;
 
+// Observers per block: each source's samples are read once per block of observers, from the
+// core's own cache, rather than once per observer from the shared one.
+constexpr int64_t kBlock = 8;
+
 template <typename T>
 struct Scratch {
-  std::vector<T> fraction0, base, inverse, doppler, offset, pressure, slope, h, d, quadratic, cubic, spread;
+  std::vector<T> fraction0, base;  // the knot grid's source-independent part, per observer of the block
+  std::vector<T> inverse, doppler, offset, pressure, slope, h, d, quadratic, cubic, spread;
   std::vector<int32_t> index;
   explicit Scratch(int64_t n_tau)
-      : fraction0(n_tau), base(n_tau), inverse(n_tau), doppler(n_tau), offset(n_tau), pressure(n_tau),
-        slope(n_tau), h(n_tau), d(n_tau), quadratic(n_tau), cubic(n_tau), index(n_tau) {}
+      : fraction0(kBlock * n_tau), base(kBlock * n_tau), inverse(n_tau), doppler(n_tau), offset(n_tau),
+        pressure(n_tau), slope(n_tau), h(n_tau), d(n_tau), quadratic(n_tau), cubic(n_tau), index(n_tau) {}
   // Grid points 0 <= j < n_t, and kLanes past the end for the last chunk.
   T* spread_for(int64_t n_t) {
     if (spread.size() < static_cast<size_t>(n_t + kLanes)) spread.resize(n_t + kLanes);
@@ -58,25 +64,53 @@ struct Scratch {
   }
 };
 
-// Everything up to the sum over sources, for one observer o (row = its output, n_t).
+// One observer's constants (its row of `params`, its distance from its reference point) and
+// the source-independent part of its knot grid (`_knot_grid`), fraction0 and base (n_tau each).
 template <typename T>
-__attribute__((noinline)) void observer_row(
-    int64_t o, int64_t n_src, int64_t n_tau, int64_t n_t, const T* __restrict observers,
-    const T* __restrict reference, const T* __restrict params, const T* __restrict residual,
-    const T* __restrict position, const T* __restrict mach, const T* __restrict mach_rate,
-    const T* __restrict force, const T* __restrict force_rate, const T* __restrict one_minus_m2,
-    const T* __restrict force_mach, T sound_speed, Scratch<T>& w, T* __restrict row,
-    T* __restrict min_doppler) {
-  const T four_pi = static_cast<T>(4.0 * M_PI);
-  const T ox = observers[3 * o], oy = observers[3 * o + 1], oz = observers[3 * o + 2];
-  const T rx = reference[3 * o], ry = reference[3 * o + 1], rz = reference[3 * o + 2];
+struct Observer {
+  T ox, oy, oz, rx, ry, rz, tx, ty, tz, reference_distance, sound_speed_steps, window_step;
+  T *fraction0, *base, *row, *min_doppler;
+};
+
+template <typename T>
+Observer<T> observer_setup(int64_t o, int64_t n_tau, int64_t n_t, const T* __restrict observers,
+                           const T* __restrict reference, const T* __restrict params,
+                           const T* __restrict residual, T* __restrict fraction0, T* __restrict base,
+                           T* __restrict row, T* __restrict min_doppler) {
+  Observer<T> v;
+  v.ox = observers[3 * o], v.oy = observers[3 * o + 1], v.oz = observers[3 * o + 2];
+  v.rx = reference[3 * o], v.ry = reference[3 * o + 1], v.rz = reference[3 * o + 2];
   const T* p = params + kParams * o;
-  const T start_floor = p[kStartFloor], start_fraction = p[kStartFraction], hi = p[kRatioHi],
-          lo = p[kRatioLo], sound_speed_steps = p[kSoundSpeedSteps], window_step = p[kWindowStep];
-  const T tx = ox - rx, ty = oy - ry, tz = oz - rz;
-  const T reference_distance = std::sqrt(tx * tx + ty * ty + tz * tz);
-  T* __restrict fraction0 = w.fraction0.data();
-  T* __restrict base = w.base.data();
+  const T start_floor = p[kStartFloor], start_fraction = p[kStartFraction], hi = p[kRatioHi], lo = p[kRatioLo];
+  v.sound_speed_steps = p[kSoundSpeedSteps], v.window_step = p[kWindowStep];
+  v.tx = v.ox - v.rx, v.ty = v.oy - v.ry, v.tz = v.oz - v.rz;
+  v.reference_distance = std::sqrt(v.tx * v.tx + v.ty * v.ty + v.tz * v.tz);
+  for (int64_t k = 0; k < n_tau; ++k) {
+    const T kk = static_cast<T>(static_cast<int32_t>(k));
+    const T whole = kk * hi;
+    const T whole_floor = std::floor(whole);
+    fraction0[k] = (((whole - whole_floor) + start_fraction) + kk * lo) + residual[k] / v.window_step;
+    base[k] = whole_floor + start_floor;
+  }
+  std::fill(row, row + n_t, T(0));
+  v.fraction0 = fraction0, v.base = base, v.row = row, v.min_doppler = min_doppler;
+  return v;
+}
+
+// Source s's pressure at observer v, resampled and added to v's row (rows sum the sources in order).
+template <typename T>
+__attribute__((noinline)) void observer_source(
+    const Observer<T>& v, int64_t s, int64_t n_tau, int64_t n_t, const T* __restrict position,
+    const T* __restrict mach, const T* __restrict mach_rate, const T* __restrict force,
+    const T* __restrict force_rate, const T* __restrict one_minus_m2, const T* __restrict force_mach,
+    T sound_speed, Scratch<T>& w) {
+  const T four_pi = static_cast<T>(4.0 * M_PI);
+  const T ox = v.ox, oy = v.oy, oz = v.oz, rx = v.rx, ry = v.ry, rz = v.rz, tx = v.tx, ty = v.ty, tz = v.tz;
+  const T reference_distance = v.reference_distance, sound_speed_steps = v.sound_speed_steps;
+  const T* __restrict fraction0 = v.fraction0;
+  const T* __restrict base = v.base;
+  T* __restrict row = v.row;
+  T* __restrict min_doppler = v.min_doppler;
   T* __restrict inverse = w.inverse.data();
   T* __restrict doppler = w.doppler.data();
   T* __restrict offset = w.offset.data();
@@ -87,130 +121,119 @@ __attribute__((noinline)) void observer_row(
   T* __restrict m = w.slope.data();
   T* __restrict quadratic = w.quadratic.data();
   T* __restrict cubic = w.cubic.data();
-  // `_knot_grid`, the part shared by all sources.
-  for (int64_t k = 0; k < n_tau; ++k) {
-    const T kk = static_cast<T>(static_cast<int32_t>(k));
-    const T whole = kk * hi;
-    const T whole_floor = std::floor(whole);
-    fraction0[k] = (((whole - whole_floor) + start_fraction) + kk * lo) + residual[k] / window_step;
-    base[k] = whole_floor + start_floor;
-  }
-  std::fill(row, row + n_t, T(0));
-  for (int64_t s = 0; s < n_src; ++s) {
-    const T *px = position + 3 * s * n_tau, *py = px + n_tau, *pz = py + n_tau;
-    const T *mx = mach + 3 * s * n_tau, *my = mx + n_tau, *mz = my + n_tau;
-    // Pass 1: delay (`_dipole_pressure`), knot grid (`_knot_grid`), 1 - M_r.
-    T least = std::numeric_limits<T>::infinity();
-    int nan = 0;  // a NaN 1 - M_r makes the least NaN, as jnp.min does
+  const T *px = position + 3 * s * n_tau, *py = px + n_tau, *pz = py + n_tau;
+  const T *mx = mach + 3 * s * n_tau, *my = mx + n_tau, *mz = my + n_tau;
+  // Pass 1: delay (`_dipole_pressure`), knot grid (`_knot_grid`), 1 - M_r.
+  T least = std::numeric_limits<T>::infinity();
+  int nan = 0;  // a NaN 1 - M_r makes the least NaN, as jnp.min does
 #pragma omp simd reduction(min : least) reduction(| : nan)
-    for (int64_t k = 0; k < n_tau; ++k) {
-      const T sx = ox - px[k], sy = oy - py[k], sz = oz - pz[k];
-      const T distance_squared = sx * sx + sy * sy + sz * sz;
-      const T inv = T(1) / std::sqrt(distance_squared);
-      inverse[k] = inv;
-      const T dop = T(1) - (mx[k] * (sx * inv) + my[k] * (sy * inv) + mz[k] * (sz * inv));
-      doppler[k] = dop;
-      least = std::min(least, dop);
-      nan |= !(dop == dop);
-      const T qx = rx - px[k], qy = ry - py[k], qz = rz - pz[k];
-      const T delay =
-          (qx * (sx + tx) + qy * (sy + ty) + qz * (sz + tz)) / (distance_squared * inv + reference_distance);
-      const T fraction = fraction0[k] + delay / sound_speed_steps;
-      const T up = std::ceil(fraction);
-      index[k] = to_int32(base[k] + up);
-      offset[k] = up - fraction;
-    }
-    min_doppler[s] = nan ? std::numeric_limits<T>::quiet_NaN() : least;
-
-    // The intervals [c_k, c_{k+1}) reaching the grid: first, k_lo, and last, k_hi.
-    int64_t k_lo = 0;
-    while (k_lo < n_tau - 1 && index[k_lo + 1] <= 0) ++k_lo;
-    int64_t k_hi = n_tau - 2;
-    while (k_hi >= 0 && index[k_hi] >= n_t) --k_hi;
-    if (k_lo > k_hi) continue;
-    const int64_t a = std::max<int64_t>(0, k_lo - 1), b = std::min<int64_t>(n_tau - 1, k_hi + 2);
-
-    // Pass 2: the pressure (eq 2.19) at knots a..b.
-    const T *ax = mach_rate + 3 * s * n_tau, *ay = ax + n_tau, *az = ay + n_tau;
-    const T *fx = force + 3 * s * n_tau, *fy = fx + n_tau, *fz = fy + n_tau;
-    const T *gx = force_rate + 3 * s * n_tau, *gy = gx + n_tau, *gz = gy + n_tau;
-    const T* om2 = one_minus_m2 + s * n_tau;
-    const T* fm = force_mach + s * n_tau;
-    for (int64_t k = a; k <= b; ++k) {
-      const T inv = inverse[k];
-      const T ux = (ox - px[k]) * inv, uy = (oy - py[k]) * inv, uz = (oz - pz[k]) * inv;
-      const T amplification = T(1) / doppler[k];
-      const T force_r = fx[k] * ux + fy[k] * uy + fz[k] * uz;
-      const T far =
-          ((gx[k] * ux + gy[k] * uy + gz[k] * uz) + force_r * (ax[k] * ux + ay[k] * uy + az[k] * uz) * amplification) /
-          sound_speed;
-      const T near = (force_r * om2[k] * amplification - fm[k]) * inv;
-      pressure[k] = (far + near) * inv * (amplification * amplification) / four_pi;
-    }
-
-    // `_interval_cubics` on intervals a..b-1: lengths h, divided differences d, slopes m, and the
-    // cubic's coefficients p + m x + C x^2 + D x^3.
-    for (int64_t k = a; k < b; ++k) {
-      h[k] = (static_cast<T>(index[k + 1]) - offset[k + 1]) - (static_cast<T>(index[k]) - offset[k]);
-      d[k] = (pressure[k + 1] - pressure[k]) / h[k];
-    }
-    for (int64_t k = a + 1; k < b; ++k) m[k] = (h[k] * d[k - 1] + h[k - 1] * d[k]) / (h[k - 1] + h[k]);
-    if (a == 0) m[0] = ((T(2) * h[0] + h[1]) * d[0] - h[0] * d[1]) / (h[0] + h[1]);
-    if (b == n_tau - 1) {
-      const int64_t l = n_tau - 2;
-      m[l + 1] = ((T(2) * h[l] + h[l - 1]) * d[l] - h[l] * d[l - 1]) / (h[l] + h[l - 1]);
-    }
-    int32_t narrow = 1;  // knots sorted and no interval longer than kLanes steps
-#pragma omp simd reduction(& : narrow)
-    for (int64_t k = k_lo; k <= k_hi; ++k) {
-      quadratic[k] = (T(3) * d[k] - T(2) * m[k] - m[k + 1]) / h[k];
-      cubic[k] = (m[k] + m[k + 1] - T(2) * d[k]) / (h[k] * h[k]);
-      // 0 <= c_{k+1} - c_k <= kLanes, without signed overflow: a negative gap wraps to a large one.
-      const uint32_t gap = static_cast<uint32_t>(index[k + 1]) - static_cast<uint32_t>(index[k]);
-      narrow &= gap <= static_cast<uint32_t>(kLanes);
-    }
-    // The merge: interval k holds the grid points c_k <= j < c_{k+1}; of them, those in the
-    // grid, begin <= j < end. Each interval writes its values from begin on in whole chunks of
-    // kLanes (fixed-length loops vectorise), in order, so that the next interval overwrites what
-    // lies past end: spread[j] ends up the value of the interval holding j.
-    const int32_t first = std::max<int32_t>(index[k_lo], 0);
-    const int32_t last = std::min<int32_t>(std::max<int32_t>(index[k_hi + 1], 0), n_t);
-    T* __restrict spread = w.spread_for(n_t);
-    auto general = [&](int64_t k) {
-      const int32_t begin = std::max<int32_t>(index[k], 0);
-      const int32_t end = std::min<int32_t>(std::max<int32_t>(index[k + 1], 0), n_t);
-      if (begin >= end) return;  // no grid point in it
-      const T value0 = pressure[k], m0 = m[k], c2 = quadratic[k], c3 = cubic[k], off = offset[k];
-      const int32_t skip = static_cast<int32_t>(static_cast<int64_t>(begin) - index[k]);  // j - c_k at begin
-      for (int32_t chunk = 0; chunk < end - begin; chunk += kLanes) {
-        T* __restrict dst = spread + begin + chunk;
-#pragma omp simd
-        for (int32_t i = 0; i < kLanes; ++i) {
-          const T x = static_cast<T>(skip + chunk + i) + off;
-          dst[i] = value0 + x * (m0 + x * (c2 + x * c3));
-        }
-      }
-    };
-    if (narrow && k_hi - k_lo >= 2) {
-      // The intervals between the first and the last start inside the grid (0 < c_k < n_t) and
-      // need one chunk each, written from c_k (empty ones are overwritten by the next).
-      general(k_lo);
-      for (int64_t k = k_lo + 1; k < k_hi; ++k) {
-        const T value0 = pressure[k], m0 = m[k], c2 = quadratic[k], c3 = cubic[k], off = offset[k];
-        T* __restrict dst = spread + index[k];
-#pragma omp simd
-        for (int32_t i = 0; i < kLanes; ++i) {
-          const T x = static_cast<T>(i) + off;
-          dst[i] = value0 + x * (m0 + x * (c2 + x * c3));
-        }
-      }
-      general(k_hi);
-    } else {
-      for (int64_t k = k_lo; k <= k_hi; ++k) general(k);
-    }
-#pragma omp simd
-    for (int32_t j = first; j < last; ++j) row[j] += spread[j];
+  for (int64_t k = 0; k < n_tau; ++k) {
+    const T sx = ox - px[k], sy = oy - py[k], sz = oz - pz[k];
+    const T distance_squared = sx * sx + sy * sy + sz * sz;
+    const T inv = T(1) / std::sqrt(distance_squared);
+    inverse[k] = inv;
+    const T dop = T(1) - (mx[k] * (sx * inv) + my[k] * (sy * inv) + mz[k] * (sz * inv));
+    doppler[k] = dop;
+    least = std::min(least, dop);
+    nan |= !(dop == dop);
+    const T qx = rx - px[k], qy = ry - py[k], qz = rz - pz[k];
+    const T delay =
+        (qx * (sx + tx) + qy * (sy + ty) + qz * (sz + tz)) / (distance_squared * inv + reference_distance);
+    const T fraction = fraction0[k] + delay / sound_speed_steps;
+    const T up = std::ceil(fraction);
+    index[k] = to_int32(base[k] + up);
+    offset[k] = up - fraction;
   }
+  min_doppler[s] = nan ? std::numeric_limits<T>::quiet_NaN() : least;
+
+  // The intervals [c_k, c_{k+1}) reaching the grid: first, k_lo, and last, k_hi.
+  int64_t k_lo = 0;
+  while (k_lo < n_tau - 1 && index[k_lo + 1] <= 0) ++k_lo;
+  int64_t k_hi = n_tau - 2;
+  while (k_hi >= 0 && index[k_hi] >= n_t) --k_hi;
+  if (k_lo > k_hi) return;
+  const int64_t a = std::max<int64_t>(0, k_lo - 1), b = std::min<int64_t>(n_tau - 1, k_hi + 2);
+
+  // Pass 2: the pressure (eq 2.19) at knots a..b.
+  const T *ax = mach_rate + 3 * s * n_tau, *ay = ax + n_tau, *az = ay + n_tau;
+  const T *fx = force + 3 * s * n_tau, *fy = fx + n_tau, *fz = fy + n_tau;
+  const T *gx = force_rate + 3 * s * n_tau, *gy = gx + n_tau, *gz = gy + n_tau;
+  const T* om2 = one_minus_m2 + s * n_tau;
+  const T* fm = force_mach + s * n_tau;
+  for (int64_t k = a; k <= b; ++k) {
+    const T inv = inverse[k];
+    const T ux = (ox - px[k]) * inv, uy = (oy - py[k]) * inv, uz = (oz - pz[k]) * inv;
+    const T amplification = T(1) / doppler[k];
+    const T force_r = fx[k] * ux + fy[k] * uy + fz[k] * uz;
+    const T far =
+        ((gx[k] * ux + gy[k] * uy + gz[k] * uz) + force_r * (ax[k] * ux + ay[k] * uy + az[k] * uz) * amplification) /
+        sound_speed;
+    const T near = (force_r * om2[k] * amplification - fm[k]) * inv;
+    pressure[k] = (far + near) * inv * (amplification * amplification) / four_pi;
+  }
+
+  // `_interval_cubics` on intervals a..b-1: lengths h, divided differences d, slopes m, and the
+  // cubic's coefficients p + m x + C x^2 + D x^3.
+  for (int64_t k = a; k < b; ++k) {
+    h[k] = (static_cast<T>(index[k + 1]) - offset[k + 1]) - (static_cast<T>(index[k]) - offset[k]);
+    d[k] = (pressure[k + 1] - pressure[k]) / h[k];
+  }
+  for (int64_t k = a + 1; k < b; ++k) m[k] = (h[k] * d[k - 1] + h[k - 1] * d[k]) / (h[k - 1] + h[k]);
+  if (a == 0) m[0] = ((T(2) * h[0] + h[1]) * d[0] - h[0] * d[1]) / (h[0] + h[1]);
+  if (b == n_tau - 1) {
+    const int64_t l = n_tau - 2;
+    m[l + 1] = ((T(2) * h[l] + h[l - 1]) * d[l] - h[l] * d[l - 1]) / (h[l] + h[l - 1]);
+  }
+  int32_t narrow = 1;  // knots sorted and no interval longer than kLanes steps
+#pragma omp simd reduction(& : narrow)
+  for (int64_t k = k_lo; k <= k_hi; ++k) {
+    quadratic[k] = (T(3) * d[k] - T(2) * m[k] - m[k + 1]) / h[k];
+    cubic[k] = (m[k] + m[k + 1] - T(2) * d[k]) / (h[k] * h[k]);
+    // 0 <= c_{k+1} - c_k <= kLanes, without signed overflow: a negative gap wraps to a large one.
+    const uint32_t gap = static_cast<uint32_t>(index[k + 1]) - static_cast<uint32_t>(index[k]);
+    narrow &= gap <= static_cast<uint32_t>(kLanes);
+  }
+  // The merge: interval k holds the grid points c_k <= j < c_{k+1}; of them, those in the
+  // grid, begin <= j < end. Each interval writes its values from begin on in whole chunks of
+  // kLanes (fixed-length loops vectorise), in order, so that the next interval overwrites what
+  // lies past end: spread[j] ends up the value of the interval holding j.
+  const int32_t first = std::max<int32_t>(index[k_lo], 0);
+  const int32_t last = std::min<int32_t>(std::max<int32_t>(index[k_hi + 1], 0), n_t);
+  T* __restrict spread = w.spread_for(n_t);
+  auto general = [&](int64_t k) {
+    const int32_t begin = std::max<int32_t>(index[k], 0);
+    const int32_t end = std::min<int32_t>(std::max<int32_t>(index[k + 1], 0), n_t);
+    if (begin >= end) return;  // no grid point in it
+    const T value0 = pressure[k], m0 = m[k], c2 = quadratic[k], c3 = cubic[k], off = offset[k];
+    const int32_t skip = static_cast<int32_t>(static_cast<int64_t>(begin) - index[k]);  // j - c_k at begin
+    for (int32_t chunk = 0; chunk < end - begin; chunk += kLanes) {
+      T* __restrict dst = spread + begin + chunk;
+#pragma omp simd
+      for (int32_t i = 0; i < kLanes; ++i) {
+        const T x = static_cast<T>(skip + chunk + i) + off;
+        dst[i] = value0 + x * (m0 + x * (c2 + x * c3));
+      }
+    }
+  };
+  if (narrow && k_hi - k_lo >= 2) {
+    // The intervals between the first and the last start inside the grid (0 < c_k < n_t) and
+    // need one chunk each, written from c_k (empty ones are overwritten by the next).
+    general(k_lo);
+    for (int64_t k = k_lo + 1; k < k_hi; ++k) {
+      const T value0 = pressure[k], m0 = m[k], c2 = quadratic[k], c3 = cubic[k], off = offset[k];
+      T* __restrict dst = spread + index[k];
+#pragma omp simd
+      for (int32_t i = 0; i < kLanes; ++i) {
+        const T x = static_cast<T>(i) + off;
+        dst[i] = value0 + x * (m0 + x * (c2 + x * c3));
+      }
+    }
+    general(k_hi);
+  } else {
+    for (int64_t k = k_lo; k <= k_hi; ++k) general(k);
+  }
+#pragma omp simd
+  for (int32_t j = first; j < last; ++j) row[j] += spread[j];
 }
 
 template <typename T>
@@ -231,11 +254,19 @@ void pressure_at_observers(int64_t n_obs, int64_t n_src, int64_t n_tau, int64_t 
 #pragma omp parallel
   {
     Scratch<T> w(n_tau);
+    Observer<T> block[kBlock];
 #pragma omp for schedule(dynamic, 1)
-    for (int64_t o = 0; o < n_obs; ++o)
-      observer_row<T>(o, n_src, n_tau, n_t, observers, reference, params, residual, position, mach, mach_rate,
-                      force, force_rate, one_minus_m2.data(), force_mach.data(), sound_speed, w, out + o * n_t,
-                      min_doppler + o * n_src);
+    for (int64_t o0 = 0; o0 < n_obs; o0 += kBlock) {
+      const int64_t nb = std::min(kBlock, n_obs - o0);
+      for (int64_t b = 0; b < nb; ++b)
+        block[b] = observer_setup<T>(o0 + b, n_tau, n_t, observers, reference, params, residual,
+                                     w.fraction0.data() + b * n_tau, w.base.data() + b * n_tau,
+                                     out + (o0 + b) * n_t, min_doppler + (o0 + b) * n_src);
+      for (int64_t s = 0; s < n_src; ++s)
+        for (int64_t b = 0; b < nb; ++b)
+          observer_source<T>(block[b], s, n_tau, n_t, position, mach, mach_rate, force, force_rate,
+                             one_minus_m2.data(), force_mach.data(), sound_speed, w);
+    }
   }
 }
 
