@@ -9,10 +9,13 @@ Run:  python benchmarks/bench_spheres.py [n_queries]
 
 With ``--real N``: the real thing instead, in float32 (the default precision, accurate since the
 reception times are taken relative to each observer): N full-resolution AH-1 spheres per worker
-built by `qsam_jax.spheres.build` with 1 and with 2 worker processes, the seconds per sphere of
-each, the scaling, the peak memory of a process, and the 15 x 25 database time extrapolated from
-them (a full build takes too long to run as a benchmark on a shared machine). XLA's YNN fusion
-is off in the workers (``XLA_FLAGS`` is inherited), as in the CLI.
+built by `qsam_jax.spheres.build` with 1 and with 2 worker processes. Each sphere's wall and CPU
+time is logged by the worker computing it; printed are the start-up (until every worker's first,
+compiling, sphere is done), the steady seconds per sphere after it, the scaling of that rate, the
+peak memory of a process, and the 15 x 25 database time extrapolated from them (a full build
+takes too long to run as a benchmark on a shared machine). XLA's YNN fusion is off in the
+workers (``XLA_FLAGS`` is inherited), as in the CLI; set ``OMP_NUM_THREADS=1`` to give the one
+in-process worker the same single thread as each of two.
 """
 
 from __future__ import annotations
@@ -95,30 +98,63 @@ def main(n_queries=500):
     print(f"build bookkeeping: {n} spheres of {72 * 25 * 24} levels, {build_s:.2f} s ({build_s / n * 1e3:.0f} ms each)")
 
 
+SPHERE_LOG = "QSAM_BENCH_SPHERE_LOG"  # file each worker appends "pid start end cpu" lines to
+
+
+def logged_radiation_sphere(ac, mu, alpha_tpp, **kwargs):
+    """`qsam_jax.source.radiation_sphere`, its wall times and CPU time logged to $QSAM_BENCH_SPHERE_LOG."""
+    import numpy as np
+
+    import qsam_jax as qs
+
+    start, cpu = time.time(), time.process_time()
+    sphere = qs.source.radiation_sphere(ac, mu, alpha_tpp, **kwargs)
+    np.asarray(sphere.spl_db)  # wait for it
+    with open(os.environ[SPHERE_LOG], "a") as log:
+        log.write(f"{os.getpid()} {start!r} {time.time()!r} {time.process_time() - cpu!r}\n")
+    return sphere
+
+
 def real_build(n_per_worker: int) -> None:
-    """Time `qsam_jax.spheres.build` of real spheres with 1 and 2 workers; extrapolate to 15 x 25."""
+    """Time `qsam_jax.spheres.build` of real float32 spheres with 1 and 2 workers; extrapolate to 15 x 25."""
     os.environ.setdefault("XLA_FLAGS", "--xla_cpu_experimental_ynn_fusion_type=")
     import resource
+    import statistics
 
     import numpy as np
 
     import qsam_jax as qs
 
     ac = qs.aircraft.load("AH-1")
-    seconds = {}
+    steady = {}
     for workers in (1, 2):
         n = n_per_worker * workers
         grid = dict(mu=np.linspace(0.12, 0.20, n), alpha_tpp=np.deg2rad(np.array([3.0])))
         with tempfile.TemporaryDirectory() as folder:
-            t0 = time.perf_counter()
-            qs.spheres.build(ac, **grid, path=os.path.join(folder, "db.nc"), workers=workers, progress=False)
-            seconds[workers] = (time.perf_counter() - t0) / n
-        print(f"build: {n} spheres with {workers} worker(s): {seconds[workers]:.1f} s per sphere "
-              f"(compilation in each worker included)", flush=True)
+            os.environ[SPHERE_LOG] = os.path.join(folder, "spheres.log")
+            t0 = time.time()
+            qs.spheres.build(ac, **grid, path=os.path.join(folder, "db.nc"), workers=workers, progress=False,
+                             sphere_fn=logged_radiation_sphere, float64=False)
+            wall = time.time() - t0
+            rows = [line.split() for line in open(os.environ[SPHERE_LOG])]
+        by_worker = {}
+        for pid, start, end, cpu in rows:
+            by_worker.setdefault(pid, []).append((float(start), float(end), float(cpu)))
+        # Each worker's first sphere compiles; its steady rate is that of the rest, from the end
+        # of its first sphere to the end of its last; the build's is the sum of the workers'.
+        spheres = [sorted(done) for done in by_worker.values()]
+        firsts = [done[0][1] for done in spheres]
+        steady[workers] = 1.0 / sum((len(done) - 1) / (done[-1][1] - done[0][1]) for done in spheres if len(done) > 1)
+        cpu = statistics.median(s[2] for done in spheres for s in done[1:])
+        last = max(done[-1][1] for done in spheres)
+        print(f"build: {n} spheres with {workers} worker(s) in {wall:.1f} s; first sphere done after "
+              f"{max(firsts) - t0:.1f} s (start-up and compilation); then {steady[workers]:.2f} s a sphere "
+              f"(CPU {cpu:.2f} s a sphere in a worker)", flush=True)
+        overhead = max(firsts) - t0 + wall - (last - t0)  # start-up, and writing the file
+        print(f"  15 x 25 database extrapolated: {(overhead + (375 - workers) * steady[workers]) / 60:.1f} min")
     peak_gb = max(resource.getrusage(who).ru_maxrss for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)) / 2**20
-    print(f"scaling 1 -> 2 workers: {seconds[1] / seconds[2]:.2f}x; peak memory of a process {peak_gb:.2f} GB")
-    print(f"15 x 25 database, extrapolated: {375 * seconds[2] / 60:.0f} min with 2 workers "
-          f"({375 * seconds[1] / 60:.0f} min with 1)")
+    print(f"scaling 1 -> 2 workers (steady rate): {steady[1] / steady[2]:.2f}x; "
+          f"peak memory of a process {peak_gb:.2f} GB; load {os.getloadavg()}")
 
 
 if __name__ == "__main__":
