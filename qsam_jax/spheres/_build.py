@@ -9,9 +9,10 @@ called again, it verifies and skips those spheres and computes the rest. When ev
 there it writes the database file atomically and removes the folder.
 
 The sphere function is called once per grid point (it is vectorised over its own observers and
-sources), in the builder's float precision, so every sphere's values are the same whichever
-process computes it and however the grid is split: a resumed or distributed build gives the
-same file, checksum included, as one uninterrupted run on one machine kind.
+sources), in the build's float precision (`build`'s `float64`, by default the builder's), so
+every sphere's values are the same whichever process computes it and however the grid is split:
+a resumed or distributed build gives the same file, checksum included, as one uninterrupted run
+on one machine kind.
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ class _Task(NamedTuple):
 def _compute(task: _Task) -> list[tuple[_parts.Index, dict[str, np.ndarray]]]:
     """The spheres of `task`'s grid points as float64 NumPy arrays (run in a worker, or here).
 
-    Spawned and Dask workers start with JAX's default precision, so the builder's is set for the
+    Spawned and Dask workers start with JAX's default precision, so the build's is set for the
     call (thread-locally, so a Dask worker's other tasks are unaffected).
     """
     with jax.enable_x64(task.x64):
