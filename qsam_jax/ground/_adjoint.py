@@ -21,11 +21,12 @@ the Doppler factor and l = A a its sphere-frame components (A the sphere axes, e
 
 from __future__ import annotations
 
+import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from ._geometry import bubble_radius, sphere_angles
-from ._ray import received_band_sum_partials
+from ._ray import BandSumPartials, received_band_sum_partials
 
 
 def _bubble(ray, wind_mach):
@@ -34,6 +35,31 @@ def _bubble(ray, wind_mach):
     rho = bubble_radius(ray, wind_mach)
     air = ray - wind_mach * rho
     return rho, air, air / (rho + jnp.dot(wind_mach, air))
+
+
+class RayGeometry(eqx.Module):
+    """One ray's geometry as its cotangents need it (module docstring's names)."""
+
+    ray: Float[Array, "3"]  # R = r_o - r_h
+    rho: Float[Array, ""]
+    air: Float[Array, "3"]  # a = R - M rho
+    d_rho_d_ray: Float[Array, "3"]
+    along: Float[Array, ""]  # M.a
+    doppler: Float[Array, ""]
+    local: Float[Array, "3"]  # l = A a
+    psi: Float[Array, ""]
+    theta: Float[Array, ""]
+
+
+def ray_geometry(observer: Float[Array, "3"], centre: Float[Array, "3"], axes: Float[Array, "3 3"], path) -> RayGeometry:
+    """The ray from the element's control point to the observer (its forward pass, `_mapping._received`)."""
+    wind = path.wind_mach
+    ray = observer - centre
+    rho, air, d_rho_d_ray = _bubble(ray, wind)
+    along = jnp.dot(wind, air)
+    local = axes @ air
+    psi, theta = sphere_angles(local)
+    return RayGeometry(ray, rho, air, d_rho_d_ray, along, 1.0 + along / rho, local, psi, theta)
 
 
 def ray_vjp(
@@ -50,7 +76,29 @@ def ray_vjp(
     arrival_ct: Float[Array, ""],
 ) -> dict:
     """Cotangents of one ray's inputs given those of its exposure P Delta t, received energy P
-    and arrival time t_obs (the forward pass is `_mapping._received`).
+    and arrival time t_obs (the forward pass is `_mapping._received`): `ray_geometry`, the band
+    sum's partials (`received_band_sum_partials`) and `ray_cotangents`, which the mapping calls
+    in turn over a batch of rays (the partials by a compiled kernel where it runs)."""
+    geometry = ray_geometry(observer, centre, axes, path)
+    band = received_band_sum_partials(
+        energy, d_energy_d_state, path.psi0, path.theta, geometry.psi, geometry.theta, geometry.rho, geometry.doppler,
+        path.absorption_db_per_ft, path.weighting,
+    )
+    return ray_cotangents(geometry, band, axes, duration_s, half_flight, path, exposure_ct, received_ct, arrival_ct)
+
+
+def ray_cotangents(
+    geometry: RayGeometry,
+    band: BandSumPartials,
+    axes: Float[Array, "3 3"],
+    duration_s: Float[Array, ""],
+    half_flight: Float[Array, "3"],
+    path,
+    exposure_ct: Float[Array, ""],
+    received_ct: Float[Array, ""],
+    arrival_ct: Float[Array, ""],
+) -> dict:
+    """Cotangents of one ray's inputs from its geometry and its band sum's partials `band`.
 
     Returns a dict: `ray` (of R = r_o - r_h: the observer's; the control point's is its
     negative), `axes`, `duration_s`, `half_flight`, `state` (mu, alpha_TPP), `source_time_s`,
@@ -59,16 +107,8 @@ def ray_vjp(
     `theta`, `rho` and `doppler`.
     """
     wind, a0 = path.wind_mach, path.sound_speed_ft_s
-    ray = observer - centre
-    rho, air, d_rho_d_ray = _bubble(ray, wind)
-    along = jnp.dot(wind, air)
-    doppler = 1.0 + along / rho
-    local = axes @ air
-    psi, theta = sphere_angles(local)
-    band = received_band_sum_partials(
-        energy, d_energy_d_state, path.psi0, path.theta, psi, theta, rho, doppler, path.absorption_db_per_ft,
-        path.weighting,
-    )
+    ray, rho, air, d_rho_d_ray = geometry.ray, geometry.rho, geometry.air, geometry.d_rho_d_ray
+    along, doppler, local, psi, theta = geometry.along, geometry.doppler, geometry.local, geometry.psi, geometry.theta
     spreading = (path.radius_ft / rho) ** 2
     received = spreading * band.value
     if path.exposure == "revolution":

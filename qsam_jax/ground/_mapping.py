@@ -44,7 +44,8 @@ from ._geometry import (
 from ._histories import resample_cubic
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import AbstractObservers
-from ._adjoint import ray_vjp
+from . import _fast_ray
+from ._adjoint import ray_cotangents, ray_geometry
 from ._ray import _DB, Weighting, band_weighting, received_band_sum
 
 WEIGHTINGS = ("A", "Z")
@@ -189,25 +190,39 @@ def _state_in_grid(name: str, x, grid, valid, *, clamp: bool, units: str = ""):
     return refuse_if(x, jnp.any(outside), f"{name} is NaN or outside the sphere database's grid{unit} (clamp=True clamps)")
 
 
-def _received(
-    observer: Float[Array, "3"], source: _Sources, energy: Float[Array, "n_psi n_theta n_band"], path: _Propagation
-) -> tuple[Float[Array, ""], Float[Array, ""], Float[Array, ""]]:
-    """(10^(SLA_n/10), t_obs, Delta t_n) of one element at one observer (steps 2-5 above);
-    `_adjoint.ray_vjp` is its derivative."""
+def _ray_reading(observer: Float[Array, "3"], source: _Sources, path: _Propagation):
+    """(psi, theta, rho, s, t_obs, Delta t_n) of one element at one observer (steps 2 and 5
+    above): where the ray leaves the sphere, its length, its Doppler factor, its arrival time and
+    the spread of the element's arrival times."""
     ray = observer - source.centre
     rho = bubble_radius(ray, path.wind_mach)
     ray_air = air_mass_ray(ray, path.wind_mach, rho)
     psi, theta = sphere_angles(source.axes @ ray_air)
-    # Spreading (eq C.6) on the sum, as an energy factor (R_s / rho)^2; absorption and weighting per band.
     doppler = doppler_factor(path.wind_mach, ray_air, rho)
-    received = (path.radius_ft / rho) ** 2 * received_band_sum(
-        energy, path.psi0, path.theta, psi, theta, rho, doppler, path.absorption_db_per_ft, path.weighting
-    )
     if path.exposure == "revolution":
         spread = source.duration_s
     else:
         spread = reception_duration(ray, source.half_flight, source.duration_s, path.wind_mach, path.sound_speed_ft_s)
-    return received, arrival_time(source.source_time_s, rho, path.sound_speed_ft_s), spread
+    return psi, theta, rho, doppler, arrival_time(source.source_time_s, rho, path.sound_speed_ft_s), spread
+
+
+def _spread_band_sum(rho, band_sum, path: _Propagation):
+    """10^(SLA_n/10): spreading (eq C.6) on the band sum, as an energy factor (R_s / rho)^2
+    (absorption and weighting act per band, in the sum)."""
+    return (path.radius_ft / rho) ** 2 * band_sum
+
+
+def _received(
+    observer: Float[Array, "3"], source: _Sources, energy: Float[Array, "n_psi n_theta n_band"], path: _Propagation
+) -> tuple[Float[Array, ""], Float[Array, ""], Float[Array, ""]]:
+    """(10^(SLA_n/10), t_obs, Delta t_n) of one element at one observer (steps 2-5 above), the
+    plain formula of the mapping's batches (which sum the bands of many rays at once, by
+    `_fast_ray.band_sum`); `_adjoint.ray_vjp` is its derivative."""
+    psi, theta, rho, doppler, arrival, spread = _ray_reading(observer, source, path)
+    band = received_band_sum(
+        energy, path.psi0, path.theta, psi, theta, rho, doppler, path.absorption_db_per_ft, path.weighting
+    )
+    return _spread_band_sum(rho, band, path), arrival, spread
 
 
 class _Database(eqx.Module):
@@ -242,16 +257,18 @@ def _exposure_primal(histories: bool, points, chunks: _Sources, db: _Database, p
     batches `points` (n_batches, observer_chunk, 3) of the element chunks `chunks` (leading axis:
     chunk), and with `histories` each ray's 10^(SLA_n/10) and t_obs (n_steps, n_batches,
     observer_chunk, element_chunk)."""
-    at = _pairs(_received, "oees")
+    at = _pairs(_ray_reading, "oes")
 
     def step(total, chunk: _Sources):
         energy, _ = db.select(chunk)
 
-        def batch(observers):
-            received, arrival, spread = at(observers, chunk, energy, path)
-            return (jnp.sum(chunk.weight * received * spread, axis=1), received, arrival)
-
-        dose, received, arrival = jax.lax.map(batch, points)
+        # Every observer batch's rays, then their band sums at once (one kernel call per chunk).
+        psi, theta, rho, doppler, arrival, spread = jax.lax.map(lambda observers: at(observers, chunk, path), points)
+        band = _fast_ray.band_sum(
+            energy, path.psi0, path.theta, psi, theta, rho, doppler, path.absorption_db_per_ft, path.weighting
+        )
+        received = _spread_band_sum(rho, band, path)
+        dose = jnp.sum(chunk.weight * received * spread, axis=-1)
         return total + dose, (received, arrival) if histories else None
 
     dose, series = jax.lax.scan(step, jnp.zeros(points.shape[:2], points.dtype), chunks)
@@ -301,7 +318,8 @@ def _exposure_bwd(histories, residuals, cotangents):
                        ("the drag coefficient", marks[2].drag_coefficient)):
         if mark is not None:
             raise NotImplementedError(f"differentiating the ground mapping with respect to {name} is not supported")
-    vjp = _pairs(ray_vjp, "oeeeeeesppp")
+    geometry_at = _pairs(ray_geometry, "oees")
+    cotangents_at = _pairs(ray_cotangents, "ppeeesppp")
 
     def shared_zeros(**more):
         """Zero sums of the cotangents shared by every ray (the medium's; the band constants' and
@@ -321,14 +339,20 @@ def _exposure_bwd(histories, residuals, cotangents):
     def step(totals, xs):
         chunk, received_bar, arrival_bar = xs
         energy, d_state = db.select(chunk)
-        source = (chunk.centre, chunk.axes, chunk.duration_s, chunk.half_flight, energy, d_state)
+        # Every observer batch's rays, then their band sums' partials at once (one kernel call).
+        geometry = jax.lax.map(lambda observers: geometry_at(observers, chunk.centre, chunk.axes, path), points)
+        bands = _fast_ray.band_sum_partials(
+            energy, d_state, path.psi0, path.theta, geometry.psi, geometry.theta, geometry.rho, geometry.doppler,
+            path.absorption_db_per_ft, path.weighting,
+        )
 
         def batch(sums, ys):
-            observers, dose_bar, received_b, arrival_b = ys
+            dose_bar, received_b, arrival_b, geometry, band = ys
             exposure_bar = dose_bar[:, None] * chunk.weight[None, :]
             if not histories:
                 received_b = arrival_b = jnp.zeros_like(exposure_bar)
-            bars = vjp(observers, *source, path, exposure_bar, received_b, arrival_b)
+            bars = cotangents_at(geometry, band, chunk.axes, chunk.duration_s, chunk.half_flight, path, exposure_bar,
+                                 received_b, arrival_b)
             element = {k: jnp.sum(bars[k], axis=0) for k in ("ray", "axes", "duration_s", "half_flight", "state",
                                                                "source_time_s")}
             shared = {k: jnp.sum(bars[k], axis=(0, 1)) for k in ("wind_mach", "sound_speed_ft_s", "radius_ft")}
@@ -346,7 +370,8 @@ def _exposure_bwd(histories, residuals, cotangents):
              "state": jnp.zeros((element_chunk, 2), points.dtype), "source_time_s": jnp.zeros_like(chunk.duration_s)},
             shared_zeros(energy=energy),
         )
-        ys = (points, dose_ct, received_bar, arrival_bar) if histories else (points, dose_ct, dose_ct, dose_ct)
+        ys = (dose_ct, received_bar, arrival_bar) if histories else (dose_ct, dose_ct, dose_ct)
+        ys = (*ys, geometry, bands)
         (element, shared), observer_bar = jax.lax.scan(batch, zeros, ys)
         if sphere_data:
             _, pull = jax.vjp(lambda t: eqx.tree_at(lambda d: d.table, db, t).select(chunk)[0], db.table)
