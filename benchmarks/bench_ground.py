@@ -13,7 +13,9 @@ and bands. Reported: medians of several runs after compilation (wall and process
 latter steadier on a shared machine), their ratios, the largest SEL difference, and the process's
 peak resident memory after each stage. Both the forward pass and the first gradient take the
 trajectory as a traced argument (so the Doppler-shifted weighting path is on, as in an
-optimisation with wind as a variable). Run:  python benchmarks/bench_ground.py [--x64]
+optimisation with wind as a variable). The backward pass's band-sum partials run in the
+compiled kernel (`ground._fast_ray`) where it builds; the gradient is timed again on the XLA path
+(``QSAM_JAX_NO_NATIVE=1``) in the same run. Run:  python benchmarks/bench_ground.py [--x64]
 """
 
 from __future__ import annotations
@@ -109,8 +111,11 @@ def main(x64: bool = False):
     plane = qs.ground.ObserverPlane()
     n_obs, n_cp = plane.points.shape[0], traj.n_control_points
     dtype = "float64" if x64 else "float32"
-    print(f"ground mapping, {n_obs} observers x {n_cp} elements x {bands.size} bands, {dtype} "
-          f"(machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f})")
+    from qsam_jax.ground import _fast_ray
+
+    kernel = "compiled" if _fast_ray.PARTIALS_KERNEL.runs(dtype) else "XLA (no kernel)"
+    print(f"ground mapping, {n_obs} observers x {n_cp} elements x {bands.size} bands, {dtype}, {kernel} "
+          f"band-sum partials (machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f})")
 
     forward = eqx.filter_jit(lambda traj: qs.ground.map_noise(db, traj, plane, n_time=None).sel_db)
     histories = eqx.filter_jit(lambda traj: qs.ground.map_noise(db, traj, plane).level_db)
@@ -139,6 +144,23 @@ def main(x64: bool = False):
         wall, cpu = median(fn, repeats)
         rows.append((name, compile_s, wall, cpu, peak_gb()))
 
+    # The same gradient with the band sums' partials on the XLA path (retraced without the kernel).
+    previous = os.environ.get("QSAM_JAX_NO_NATIVE")
+    os.environ["QSAM_JAX_NO_NATIVE"] = "1"
+    jax.clear_caches()
+    xla_gradient = eqx.filter_jit(
+        eqx.filter_value_and_grad(lambda traj: qs.ground.map_noise(db, traj, plane, n_time=None).sel_av_db)
+    )
+    xla_fn = lambda: jax.block_until_ready(xla_gradient(traj))  # noqa: E731
+    start = time.perf_counter()
+    xla_fn()
+    compile_s = time.perf_counter() - start
+    rows.append(("  the same, XLA band sums (QSAM_JAX_NO_NATIVE=1)", compile_s, *median(xla_fn, 3), peak_gb()))
+    if previous is None:
+        del os.environ["QSAM_JAX_NO_NATIVE"]
+    else:
+        os.environ["QSAM_JAX_NO_NATIVE"] = previous
+
     fields = ("x_ft", "y_ft", "z_ft", "gamma", "alpha_tpp", "mu", "duration_s", "groundspeed_ft_s", "valid")
     arrays = {f: np.asarray(getattr(traj, f), dtype=bool if f == "valid" else np.float64) for f in fields}
     reference = lambda: numpy_sel(  # noqa: E731
@@ -157,6 +179,8 @@ def main(x64: bool = False):
     print(f"  ratio numpy / jax forward: {numpy_wall / fwd_wall:.1f} (wall), {numpy_cpu / fwd_cpu:.1f} (cpu)")
     print(f"  ratio gradient (d/d control points) / forward: {rows[2][2] / fwd_wall:.1f} (wall), "
           f"{rows[2][3] / fwd_cpu:.1f} (cpu)")
+    print(f"  ratio gradient (d/d control points), XLA band sums / forward: {rows[4][2] / fwd_wall:.1f} (wall), "
+          f"{rows[4][3] / fwd_cpu:.1f} (cpu); kernel speed-up of the gradient {rows[4][3] / rows[2][3]:.2f} (cpu)")
     print(f"  ratio gradient (d/d gamma through build) / forward: {rows[3][2] / fwd_wall:.1f} (wall), "
           f"{rows[3][3] / fwd_cpu:.1f} (cpu)")
     print(f"  max |SEL_jax - SEL_numpy| = {difference:.1e} dB")

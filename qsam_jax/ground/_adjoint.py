@@ -51,7 +51,9 @@ class RayGeometry(eqx.Module):
     theta: Float[Array, ""]
 
 
-def ray_geometry(observer: Float[Array, "3"], centre: Float[Array, "3"], axes: Float[Array, "3 3"], path) -> RayGeometry:
+def ray_geometry(
+    observer: Float[Array, "3"], centre: Float[Array, "3"], axes: Float[Array, "3 3"], path
+) -> RayGeometry:
     """The ray from the element's control point to the observer (its forward pass, `_mapping._received`)."""
     wind = path.wind_mach
     ray = observer - centre

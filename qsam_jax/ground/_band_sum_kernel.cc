@@ -1,16 +1,17 @@
 // The band sum one ray receives and its partial derivatives: a CPU kernel (XLA FFI) computing what
-// qsam_jax.ground._ray.received_band_sum and received_band_sum_partials compute, for every ray of
-// an (observer, element) batch (see _fast_ray.py).
+// qsam_jax.ground._ray.received_band_sum_partials computes, for every ray of an (observer,
+// element) batch (see _fast_ray.py).
 //
 // Per ray (threads: OpenMP over the rays, element-major, so that consecutive rays of a thread
 // read one sphere near one cell): the cell (`_sphere_lookup._cell`: psi wraps, theta is clamped
-// to the first and last rows), then one loop over the bands, vectorised across bands, reading
-// the four corners of the sphere (and of its two state derivatives), the gains W_b(s) e_b with
+// to the first and last rows), then one pass over the bands, vectorised across bands (whole
+// 512-bit vectors of them, then a half vector, then one at a time), reading the four corners of
+// the sphere and of its two state derivatives, the gains W_b(s) e_b with
 // e_b = exp(-C_b rho / (10 / ln 10)) and, with the Doppler shift, the A-weighting's closed form
 // and its slope in s (`_ray.Weighting`), and summing the value and the six partials at once.
 // The XLA path's floating-point operations in its order, except: the sums over bands run in
-// another order (SIMD lanes, then across lanes), and exp is this file's (Cody-Waite reduction
-// and a Taylor polynomial, within a few ulps, vectorisable; XLA's exp is its own polynomial).
+// another order (lanes, then across lanes), and exp is this file's (Cody-Waite reduction and a
+// Taylor polynomial, within an ulp, vectorisable; XLA's exp is its own polynomial).
 
 #include <cmath>
 #include <cstdint>
@@ -137,8 +138,8 @@ struct Shape {
 #define QSAM_WIDE_VECTORS
 #endif
 
-// One ray: the value (kPartials false) or the value and its partials (out[k * stride]).
-template <typename T, bool kPartials, bool kShifted>
+// One ray: the value and its partials (out[k * stride]).
+template <typename T, bool kShifted>
 QSAM_WIDE_VECTORS inline void ray(const Shape& s, const T* __restrict energy, const T* __restrict d_state,
                                   const T* __restrict theta_grid, const T* __restrict c, const T* __restrict absorption,
                                   const T* __restrict factor, const T* __restrict band_hz_sq, T psi, T theta, T rho,
@@ -170,16 +171,16 @@ QSAM_WIDE_VECTORS inline void ray(const Shape& s, const T* __restrict energy, co
       const T f2 = band_hz_sq[b] * doppler_sq;
       const T r1 = f2 / (f2 + f1), r2 = f2 / (f2 + f2c), r3 = f2 / (f2 + f3), r4 = f4 / (f2 + f4);
       weight = (r1 * r1) * r2 * r3 * (r4 * r4) * a1000;
-      if (kPartials) slope = weight * (two_over_s * (T(2) - T(2) * r1 - r2 - r3 + T(2) * r4));
+      slope = weight * (two_over_s * (T(2) - T(2) * r1 - r2 - r3 + T(2) * r4));
     }
     const T gains = weight * decay;
     const T terms = bands * gains;
     acc[kValue][i] += terms;
-    if (!kPartials) return;
     acc[kDRho][i] += terms * absorption[b];
     acc[kDPsi][i] += (u_theta * (c10 - c00) + w_theta * (c11 - c01)) * gains;
     acc[kDTheta][i] += (u_psi * (c01 - c00) + w_psi * (c11 - c10)) * gains;
-    acc[kDMu][i] += (u_psi * (u_theta * m00[b] + w_theta * m01[b]) + w_psi * (u_theta * m10[b] + w_theta * m11[b])) * gains;
+    acc[kDMu][i] +=
+        (u_psi * (u_theta * m00[b] + w_theta * m01[b]) + w_psi * (u_theta * m10[b] + w_theta * m11[b])) * gains;
     acc[kDAlpha][i] +=
         (u_psi * (u_theta * n00[b] + w_theta * n01[b]) + w_psi * (u_theta * n10[b] + w_theta * n11[b])) * gains;
     if (kShifted) acc[kDDoppler][i] += bands * decay * slope;
@@ -197,37 +198,37 @@ QSAM_WIDE_VECTORS inline void ray(const Shape& s, const T* __restrict energy, co
     b0 += kLanes / 2;
   }
   for (int64_t b = b0; b < nb; ++b) band(b, static_cast<int>(b - b0));
-  T sums[kSums];
-  for (int k = 0; k < (kPartials ? kSums : 1); ++k) {
-    T total = acc[k][0];
-    for (int i = 1; i < kLanes; ++i) total += acc[k][i];
-    sums[k] = total;
-  }
-  out[0] = sums[kValue];
-  if (!kPartials) return;
-  out[kDRho * stride] = sums[kDRho] * c[kMinusInverseDb];
-  out[kDDoppler * stride] = sums[kDDoppler];
-  out[kDPsi * stride] = sums[kDPsi] * c[kCellsPerRadian];
-  out[kDTheta * stride] = sums[kDTheta] * q.dw_theta;
-  out[kDMu * stride] = sums[kDMu];
-  out[kDAlpha * stride] = sums[kDAlpha];
+  // Across the lanes pairwise (halves added as vectors; a lane-by-lane sum would be a chain of
+  // kLanes dependent scalar additions per sum, the order being fixed without -ffast-math).
+  for (int width = kLanes / 2; width >= 1; width /= 2)
+    for (int k = 0; k < kSums; ++k)
+#pragma omp simd
+      for (int i = 0; i < width; ++i) acc[k][i] += acc[k][i + width];
+  out[kValue * stride] = acc[kValue][0];
+  out[kDRho * stride] = acc[kDRho][0] * c[kMinusInverseDb];
+  out[kDDoppler * stride] = acc[kDDoppler][0];
+  out[kDPsi * stride] = acc[kDPsi][0] * c[kCellsPerRadian];
+  out[kDTheta * stride] = acc[kDTheta][0] * q.dw_theta;
+  out[kDMu * stride] = acc[kDMu][0];
+  out[kDAlpha * stride] = acc[kDAlpha][0];
 }
 
-// Every ray of the batch, element-major over the threads; out is (n_obs, n_elem) per sum.
-template <typename T, bool kPartials, bool kShifted>
+// Every ray of the batch, element-major, in chunks of 256 rays over the threads (dynamic: a
+// thread the machine's load delays does not hold the others up); out is (n_obs, n_elem) per sum.
+template <typename T, bool kShifted>
 void batch(const Shape& s, const T* energy, const T* d_state, const T* theta_grid, const T* c, const T* absorption,
            const T* factor, const T* band_hz_sq, const T* psi, const T* theta, const T* rho, const T* doppler, T* out) {
   const int64_t sphere = s.n_psi * s.n_theta * s.n_band, stride = s.n_obs * s.n_elem;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 256)
   for (int64_t k = 0; k < s.n_elem * s.n_obs; ++k) {
     const int64_t e = k / s.n_obs, o = k % s.n_obs, i = o * s.n_elem + e;
-    ray<T, kPartials, kShifted>(s, energy + e * sphere, kPartials ? d_state + 2 * e * sphere : nullptr, theta_grid,
+    ray<T, kShifted>(s, energy + e * sphere, d_state + 2 * e * sphere, theta_grid,
                                 c, absorption, factor, band_hz_sq, psi[i], theta[i], rho[i], doppler[i], out + i,
                                 stride);
   }
 }
 
-template <ffi::DataType DT, bool kPartials>
+template <ffi::DataType DT>
 ffi::Error Impl(ffi::Buffer<DT> energy, ffi::Buffer<DT> d_state, ffi::Buffer<DT> theta_grid, ffi::Buffer<DT> constants,
                 ffi::Buffer<DT> absorption, ffi::Buffer<DT> factor, ffi::Buffer<DT> band_hz_sq, ffi::Buffer<DT> psi,
                 ffi::Buffer<DT> theta, ffi::Buffer<DT> rho, ffi::Buffer<DT> doppler, bool shifted,
@@ -244,11 +245,10 @@ ffi::Error Impl(ffi::Buffer<DT> energy, ffi::Buffer<DT> d_state, ffi::Buffer<DT>
       constants.element_count() != kConstants || absorption.element_count() != n_band ||
       factor.element_count() != n_band || band_hz_sq.element_count() != n_band || theta.element_count() != rays ||
       rho.element_count() != rays || doppler.element_count() != rays ||
-      (kPartials && d_state.element_count() != 2 * energy.element_count()) ||
-      out->element_count() != (kPartials ? kSums : 1) * rays)
+      d_state.element_count() != 2 * energy.element_count() || out->element_count() != kSums * rays)
     return ffi::Error::InvalidArgument("qsam band-sum kernel: inconsistent shapes");
   const auto call = [&](auto shift) {
-    batch<T, kPartials, decltype(shift)::value>(
+    batch<T, decltype(shift)::value>(
         s, energy.typed_data(), d_state.typed_data(), theta_grid.typed_data(), constants.typed_data(),
         absorption.typed_data(), factor.typed_data(), band_hz_sq.typed_data(), psi.typed_data(), theta.typed_data(),
         rho.typed_data(), doppler.typed_data(), out->typed_data());
@@ -262,7 +262,6 @@ ffi::Error Impl(ffi::Buffer<DT> energy, ffi::Buffer<DT> d_state, ffi::Buffer<DT>
 
 }  // namespace
 
-// Both handlers take the same arguments; the value-only one ignores d_state (pass any array).
 #define QSAM_BINDING(DT)                                                                          \
   ffi::Ffi::Bind()                                                                                \
       .Arg<ffi::Buffer<DT>>() /* energy (n_elem, n_psi, n_theta, n_band) */                      \
@@ -277,11 +276,7 @@ ffi::Error Impl(ffi::Buffer<DT> energy, ffi::Buffer<DT> d_state, ffi::Buffer<DT>
       .Arg<ffi::Buffer<DT>>() /* rho, ft */                                                       \
       .Arg<ffi::Buffer<DT>>() /* Doppler factor s */                                              \
       .Attr<bool>("shifted")  /* the weighting at the shifted frequency */                        \
-      .Ret<ffi::Buffer<DT>>() /* (n_obs, n_elem) or (kSums, n_obs, n_elem) */
+      .Ret<ffi::Buffer<DT>>() /* the sums (kSums, n_obs, n_elem) */
 
-XLA_FFI_DEFINE_HANDLER_SYMBOL(QsamBandSumF32, (Impl<ffi::DataType::F32, false>), QSAM_BINDING(ffi::DataType::F32));
-XLA_FFI_DEFINE_HANDLER_SYMBOL(QsamBandSumF64, (Impl<ffi::DataType::F64, false>), QSAM_BINDING(ffi::DataType::F64));
-XLA_FFI_DEFINE_HANDLER_SYMBOL(QsamBandSumPartialsF32, (Impl<ffi::DataType::F32, true>),
-                              QSAM_BINDING(ffi::DataType::F32));
-XLA_FFI_DEFINE_HANDLER_SYMBOL(QsamBandSumPartialsF64, (Impl<ffi::DataType::F64, true>),
-                              QSAM_BINDING(ffi::DataType::F64));
+XLA_FFI_DEFINE_HANDLER_SYMBOL(QsamBandSumPartialsF32, Impl<ffi::DataType::F32>, QSAM_BINDING(ffi::DataType::F32));
+XLA_FFI_DEFINE_HANDLER_SYMBOL(QsamBandSumPartialsF64, Impl<ffi::DataType::F64>, QSAM_BINDING(ffi::DataType::F64));

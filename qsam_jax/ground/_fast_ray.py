@@ -1,24 +1,26 @@
-"""A compiled CPU kernel for the band sums of a batch of rays (XLA FFI), drop-in.
+"""A compiled CPU kernel for the band-sum partials of a batch of rays (XLA FFI), drop-in.
 
-`band_sum` and `band_sum_partials` take an element chunk's selected spheres and the (psi, theta,
-rho, s) of every (observer, element) ray and return what `_ray.received_band_sum` and
-`_ray.received_band_sum_partials` return for each ray. XLA on CPU spent 360-900 ns a ray on the
-partials' seven sums over the same 24 bands (one fused sum took ~50 ns); the kernel
-(`_band_sum_kernel.cc`, next to this file) reads each ray's cell corners once and sums the value
-and its six partials in one loop vectorised over the bands, with OpenMP threads over the rays.
+`band_sum_partials` takes an element chunk's selected spheres (and their derivatives in the
+state) and the (psi, theta, rho, s) of every (observer, element) ray and returns what
+`_ray.received_band_sum_partials` returns for each ray: the band sum and its six partials, which
+the mapping's hand-written backward pass needs. XLA on CPU spent 360-900 ns a ray on those seven
+sums over the same 24 bands; the kernel (`_band_sum_kernel.cc`, next to this file) reads each
+ray's cell corners once and sums all seven in one loop vectorised over the bands, with OpenMP
+threads over the rays. (The forward pass's single band sum, which XLA fuses well, stays XLA's:
+the same kernel for the value alone measured no faster.)
 
-Exactness: the cell (`_sphere_lookup._cell`), the bilinear reading, the gains and the closed-form
-A-weighting and its slope are the XLA path's floating-point operations in its order, from the same
-constants (computed here as that path computes them); the sums over the bands run in another
-order and exp is the kernel's own (within a few ulps, as XLA's is its own polynomial). So float64
-agrees with the XLA path to rounding (~1e-15 relative, tests/ground/test_fast_ray.py) and float32
-within its own float32 error. Compiled without -ffast-math and with -ffp-contract=off.
+Exactness: the cell (`_sphere_lookup._cell`), the bilinear readings, the gains and the
+closed-form A-weighting and its slope are the XLA path's floating-point operations in its order,
+from the same constants (computed here as that path computes them); the sums over the bands run
+in another order and exp is the kernel's own (within an ulp; XLA's is its own polynomial too).
+So float64 agrees with the XLA path to rounding (~1e-16 of each sum, tests/ground/test_fast_ray.py)
+and float32 within its own float32 error. Compiled without -ffast-math, with -ffp-contract=off.
 
 Build, cache and fallback: `qsam_jax._native` (the XLA path without a compiler, with
-``QSAM_JAX_NO_NATIVE=1`` or on a non-CPU backend). The partials are used by the mapping's
-hand-written backward pass only and have no derivative; `band_sum` differentiates as the XLA path
-(`_native.xla_gradient`), so nothing through it changes. Under `vmap` the kernel runs once per
-batch element (``vmap_method="sequential"``).
+``QSAM_JAX_NO_NATIVE=1`` or on a non-CPU backend). The kernel has no derivative of its own: the
+backward pass only reads it, and differentiates the sphere data and band constants through the
+XLA `received_band_sum` (`_mapping._exposure_bwd`). Under `vmap` it runs once per batch element
+(``vmap_method="sequential"``).
 """
 
 from __future__ import annotations
@@ -32,16 +34,10 @@ from jaxtyping import Array, Float
 
 from .. import _native
 from ..atmosphere import _weighting
-from ._ray import _A1000_FACTOR, _DB, BandSumPartials, Weighting, received_band_sum, received_band_sum_partials
+from ._ray import _A1000_FACTOR, _DB, BandSumPartials, Weighting, received_band_sum_partials
 
-_SOURCE = pathlib.Path(__file__).with_name("_band_sum_kernel.cc")
-KERNEL = _native.NativeKernel(
-    _SOURCE,
-    {jnp.float32: ("qsam_band_sum_f32", "QsamBandSumF32"), jnp.float64: ("qsam_band_sum_f64", "QsamBandSumF64")},
-    "band-sum kernel",
-)
 PARTIALS_KERNEL = _native.NativeKernel(
-    _SOURCE,
+    pathlib.Path(__file__).with_name("_band_sum_kernel.cc"),
     {jnp.float32: ("qsam_band_sum_partials_f32", "QsamBandSumPartialsF32"),
      jnp.float64: ("qsam_band_sum_partials_f64", "QsamBandSumPartialsF64")},
     "band-sum partials kernel",
@@ -64,17 +60,17 @@ def _constants(n_psi: int, psi0, dtype):
     return jnp.concatenate([jnp.reshape(psi0, (1,)).astype(dtype), jnp.asarray(values, dtype)])
 
 
-def _call(kernel, rows, energy, d_state, psi0, theta_grid, psi, theta, rho, doppler, absorption, weighting):
-    """The FFI call on the rays flattened to (n_obs, n_elem): (rows, *psi.shape), or psi.shape for one row."""
+def _kernel(energy, d_state, psi0, theta_grid, psi, theta, rho, doppler, absorption, weighting):
+    """The FFI call on the rays flattened to (n_obs, n_elem): the sums (_N_PARTIALS, *psi.shape)."""
     dtype, n_elem = psi.dtype, psi.shape[-1]
     flat = [jnp.reshape(x, (-1, n_elem)) for x in (psi, theta, rho, doppler)]
-    shape = (rows, *flat[0].shape) if rows > 1 else flat[0].shape
-    call = jax.ffi.ffi_call(kernel.target(dtype), jax.ShapeDtypeStruct(shape, dtype), vmap_method="sequential")
+    call = jax.ffi.ffi_call(PARTIALS_KERNEL.target(dtype), jax.ShapeDtypeStruct((_N_PARTIALS, *flat[0].shape), dtype),
+                            vmap_method="sequential")
     out = call(
         energy, d_state, theta_grid, _constants(energy.shape[1], psi0, dtype), absorption, weighting.factor,
         weighting.band_hz_sq, *flat, shifted=bool(weighting.shifted),
     )
-    return jnp.reshape(out, (rows, *psi.shape) if rows > 1 else psi.shape)
+    return jnp.reshape(out, (_N_PARTIALS, *psi.shape))
 
 
 def _by_batch(fn, rays):
@@ -83,42 +79,10 @@ def _by_batch(fn, rays):
     return fn(*rays) if rays[0].ndim == 2 else jax.lax.map(lambda xs: fn(*xs), rays)
 
 
-def _uses(kernel, arrays) -> bool:
-    """Whether `kernel` runs for `arrays`: all of one float dtype it has, on the CPU backend."""
+def _uses_kernel(arrays) -> bool:
+    """Whether the kernel runs for `arrays`: all of one float dtype it has, on the CPU backend."""
     dtype = jnp.dtype(arrays[0].dtype)
-    return all(jnp.dtype(a.dtype) == dtype for a in arrays) and kernel.runs(dtype)
-
-
-def _xla_band_sum(energy, psi0, theta_grid, psi, theta, rho, doppler, absorption, weighting):
-    at = _pairs(received_band_sum, ("e", None, None, "p", "p", "p", "p", None, None))
-    return _by_batch(lambda *rays: at(energy, psi0, theta_grid, *rays, absorption, weighting), (psi, theta, rho, doppler))
-
-
-def _kernel_band_sum(energy, psi0, theta_grid, psi, theta, rho, doppler, absorption, weighting):
-    return _call(KERNEL, 1, energy, energy, psi0, theta_grid, psi, theta, rho, doppler, absorption, weighting)
-
-
-_native_band_sum = _native.xla_gradient(_kernel_band_sum, _xla_band_sum)
-
-
-def band_sum(
-    energy: Float[Array, "n_elem n_psi n_theta n_band"],
-    psi0: Float[Array, ""],
-    theta_grid: Float[Array, " n_theta"],
-    psi: Float[Array, "*n_batches n_obs n_elem"],
-    theta: Float[Array, "*n_batches n_obs n_elem"],
-    rho: Float[Array, "*n_batches n_obs n_elem"],
-    doppler: Float[Array, "*n_batches n_obs n_elem"],
-    absorption_db_per_ft: Float[Array, " n_band"],
-    weighting: Weighting,
-) -> Float[Array, "*n_batches n_obs n_elem"]:
-    """`received_band_sum` of every ray (observer o, element e) on element e's sphere `energy[e]`,
-    by the compiled kernel where it runs (module docstring; one call for every batch), else by
-    the XLA path (batch by batch)."""
-    args = (energy, psi0, theta_grid, psi, theta, rho, doppler, absorption_db_per_ft, weighting)
-    if not _uses(KERNEL, (energy, theta_grid, psi, theta, rho, doppler, absorption_db_per_ft, weighting.factor)):
-        return _xla_band_sum(*args)
-    return _native_band_sum(*args)
+    return all(jnp.dtype(a.dtype) == dtype for a in arrays) and PARTIALS_KERNEL.runs(dtype)
 
 
 def band_sum_partials(
@@ -139,9 +103,9 @@ def band_sum_partials(
     mapping's backward pass only reads it)."""
     args = (energy, d_energy_d_state, psi0, theta_grid, psi, theta, rho, doppler, absorption_db_per_ft, weighting)
     arrays = (energy, d_energy_d_state, theta_grid, psi, theta, rho, doppler, absorption_db_per_ft, weighting.factor)
-    if not _uses(PARTIALS_KERNEL, arrays):
+    if not _uses_kernel(arrays):
         at = _pairs(received_band_sum_partials, ("e", "e", None, None, "p", "p", "p", "p", None, None))
         return _by_batch(lambda *rays: at(*args[:4], *rays, *args[-2:]), (psi, theta, rho, doppler))
-    value, d_rho, d_doppler, d_psi, d_theta, d_mu, d_alpha = _call(PARTIALS_KERNEL, _N_PARTIALS, *args)
+    value, d_rho, d_doppler, d_psi, d_theta, d_mu, d_alpha = _kernel(*args)
     return BandSumPartials(value=value, d_rho=d_rho, d_doppler=d_doppler, d_psi=d_psi, d_theta=d_theta,
                            d_state=jnp.stack([d_mu, d_alpha], axis=-1))

@@ -190,39 +190,25 @@ def _state_in_grid(name: str, x, grid, valid, *, clamp: bool, units: str = ""):
     return refuse_if(x, jnp.any(outside), f"{name} is NaN or outside the sphere database's grid{unit} (clamp=True clamps)")
 
 
-def _ray_reading(observer: Float[Array, "3"], source: _Sources, path: _Propagation):
-    """(psi, theta, rho, s, t_obs, Delta t_n) of one element at one observer (steps 2 and 5
-    above): where the ray leaves the sphere, its length, its Doppler factor, its arrival time and
-    the spread of the element's arrival times."""
+def _received(
+    observer: Float[Array, "3"], source: _Sources, energy: Float[Array, "n_psi n_theta n_band"], path: _Propagation
+) -> tuple[Float[Array, ""], Float[Array, ""], Float[Array, ""]]:
+    """(10^(SLA_n/10), t_obs, Delta t_n) of one element at one observer (steps 2-5 above);
+    `_adjoint.ray_vjp` is its derivative."""
     ray = observer - source.centre
     rho = bubble_radius(ray, path.wind_mach)
     ray_air = air_mass_ray(ray, path.wind_mach, rho)
     psi, theta = sphere_angles(source.axes @ ray_air)
+    # Spreading (eq C.6) on the sum, as an energy factor (R_s / rho)^2; absorption and weighting per band.
     doppler = doppler_factor(path.wind_mach, ray_air, rho)
+    received = (path.radius_ft / rho) ** 2 * received_band_sum(
+        energy, path.psi0, path.theta, psi, theta, rho, doppler, path.absorption_db_per_ft, path.weighting
+    )
     if path.exposure == "revolution":
         spread = source.duration_s
     else:
         spread = reception_duration(ray, source.half_flight, source.duration_s, path.wind_mach, path.sound_speed_ft_s)
-    return psi, theta, rho, doppler, arrival_time(source.source_time_s, rho, path.sound_speed_ft_s), spread
-
-
-def _spread_band_sum(rho, band_sum, path: _Propagation):
-    """10^(SLA_n/10): spreading (eq C.6) on the band sum, as an energy factor (R_s / rho)^2
-    (absorption and weighting act per band, in the sum)."""
-    return (path.radius_ft / rho) ** 2 * band_sum
-
-
-def _received(
-    observer: Float[Array, "3"], source: _Sources, energy: Float[Array, "n_psi n_theta n_band"], path: _Propagation
-) -> tuple[Float[Array, ""], Float[Array, ""], Float[Array, ""]]:
-    """(10^(SLA_n/10), t_obs, Delta t_n) of one element at one observer (steps 2-5 above), the
-    plain formula of the mapping's batches (which sum the bands of many rays at once, by
-    `_fast_ray.band_sum`); `_adjoint.ray_vjp` is its derivative."""
-    psi, theta, rho, doppler, arrival, spread = _ray_reading(observer, source, path)
-    band = received_band_sum(
-        energy, path.psi0, path.theta, psi, theta, rho, doppler, path.absorption_db_per_ft, path.weighting
-    )
-    return _spread_band_sum(rho, band, path), arrival, spread
+    return received, arrival_time(source.source_time_s, rho, path.sound_speed_ft_s), spread
 
 
 class _Database(eqx.Module):
@@ -257,18 +243,16 @@ def _exposure_primal(histories: bool, points, chunks: _Sources, db: _Database, p
     batches `points` (n_batches, observer_chunk, 3) of the element chunks `chunks` (leading axis:
     chunk), and with `histories` each ray's 10^(SLA_n/10) and t_obs (n_steps, n_batches,
     observer_chunk, element_chunk)."""
-    at = _pairs(_ray_reading, "oes")
+    at = _pairs(_received, "oees")
 
     def step(total, chunk: _Sources):
         energy, _ = db.select(chunk)
 
-        # Every observer batch's rays, then their band sums at once (one kernel call per chunk).
-        psi, theta, rho, doppler, arrival, spread = jax.lax.map(lambda observers: at(observers, chunk, path), points)
-        band = _fast_ray.band_sum(
-            energy, path.psi0, path.theta, psi, theta, rho, doppler, path.absorption_db_per_ft, path.weighting
-        )
-        received = _spread_band_sum(rho, band, path)
-        dose = jnp.sum(chunk.weight * received * spread, axis=-1)
+        def batch(observers):
+            received, arrival, spread = at(observers, chunk, energy, path)
+            return (jnp.sum(chunk.weight * received * spread, axis=1), received, arrival)
+
+        dose, received, arrival = jax.lax.map(batch, points)
         return total + dose, (received, arrival) if histories else None
 
     dose, series = jax.lax.scan(step, jnp.zeros(points.shape[:2], points.dtype), chunks)

@@ -1,0 +1,129 @@
+"""The compiled band-sum kernel (`ground._fast_ray`) gives the XLA path's band sums and partials to rounding."""
+
+import os
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import qsam_jax as qs
+from qsam_jax import _native
+from qsam_jax.ground import _fast_ray, _ray
+from tests.ground.test_gradients import PLANE, database, directional_spl, segments
+
+BANDS = qs.atmosphere.third_octave_bands(50.0, 10000.0).center_hz[::2]  # 12 bands: whole and part vectors
+N_PSI, N_ELEM, N_OBS = 12, 3, 40
+PSI0 = 0.2  # the first psi row is not at 0: the wrap is at psi0 + 2 pi
+needs_kernel = pytest.mark.skipif(not _fast_ray.PARTIALS_KERNEL.available(), reason="no C++ compiler here")
+FIELDS = ("value", "d_rho", "d_doppler", "d_psi", "d_theta", "d_state")
+
+
+def rays(dtype, shifted: bool, seed=0):
+    """Random spheres and rays: psi over three turns either side of psi0 (wrapping), theta beyond
+    the grid's first and last rows (clamped) as well as inside, and rho to 12,000 ft."""
+    rng = np.random.default_rng(seed)
+    theta_grid = np.deg2rad(np.sort(np.concatenate([[-90.0, 30.0], rng.uniform(-85.0, 25.0, 7)])))
+    energy = 10.0 ** (9.0 + rng.random((N_ELEM, N_PSI, theta_grid.size, BANDS.size)))
+    d_state = rng.normal(size=(N_ELEM, 2, *energy.shape[1:])) * energy[:, None]
+    ray_shape = (N_OBS, N_ELEM)
+    psi = PSI0 + rng.uniform(-3.0, 3.0, ray_shape) * 2.0 * np.pi
+    theta = rng.uniform(np.deg2rad(-100.0), np.deg2rad(40.0), ray_shape)
+    rho = rng.uniform(50.0, 12000.0, ray_shape)
+    doppler = rng.uniform(0.94, 1.06, ray_shape)
+    cast = lambda a: jnp.asarray(a, dtype)  # noqa: E731
+    return (cast(energy), cast(d_state), cast(PSI0), cast(theta_grid), cast(psi), cast(theta), cast(rho), cast(doppler),
+            cast(qs.atmosphere.absorption_db_per_ft(BANDS)), _ray.band_weighting("A", BANDS, shifted, dtype))
+
+
+def xla_partials(*args):
+    """The XLA path: `received_band_sum_partials` of each ray."""
+    at = _fast_ray._pairs(_ray.received_band_sum_partials, ("e", "e", None, None, "p", "p", "p", "p", None, None))
+    return at(*args)
+
+
+def relative_error(ours, reference):
+    ours, reference = np.asarray(ours, np.float64), np.asarray(reference, np.float64)
+    return float(np.max(np.abs(ours - reference)) / max(np.max(np.abs(reference)), np.finfo(np.float64).tiny))
+
+
+@pytest.mark.skipif(_native._compiler() is None or os.environ.get("QSAM_JAX_NO_NATIVE", "") not in ("", "0"),
+                    reason="no C++ compiler, or the XLA path asked for")
+def test_the_kernel_builds_wherever_a_compiler_exists():
+    assert _fast_ray.PARTIALS_KERNEL.available(), _fast_ray.PARTIALS_KERNEL.state.get("reason")
+
+
+@needs_kernel
+@pytest.mark.parametrize("shifted", [True, False])
+def test_kernel_gives_the_xla_band_sum_and_partials_to_rounding(shifted):
+    """Same operations but for the order of the sum over bands and exp's last bit: ~1e-16 of each
+    sum in float64; in float32 as close to float64 as the XLA path's own float32."""
+    args = rays(jnp.float64, shifted)
+    ours, theirs = _fast_ray.band_sum_partials(*args), xla_partials(*args)
+    for name in FIELDS:
+        assert relative_error(getattr(ours, name), getattr(theirs, name)) < 1e-14, name
+    if not shifted:
+        np.testing.assert_array_equal(ours.d_doppler, 0.0)
+    # theta beyond the first or last row reads that row: no slope there
+    theta_grid, theta = np.asarray(args[3]), np.asarray(args[5])
+    clamped = (theta < theta_grid[0]) | (theta > theta_grid[-1])
+    assert clamped.sum() > 5 and np.all(np.asarray(ours.d_theta)[clamped] == 0.0)
+    np.testing.assert_array_equal(np.asarray(theirs.d_theta)[clamped], 0.0)
+    # float32
+    args32 = rays(jnp.float32, shifted)
+    ours32, xla32 = _fast_ray.band_sum_partials(*args32), xla_partials(*args32)
+    exact = xla_partials(*(jnp.asarray(a, jnp.float64) if isinstance(a, jax.Array) else a for a in args32[:-1]),
+                         _ray.band_weighting("A", BANDS, shifted, jnp.float64))
+    for name in FIELDS:
+        assert getattr(ours32, name).dtype == jnp.float32
+        # float32 cells can differ from float64's on a cell edge: compare within one tolerance
+        assert relative_error(getattr(ours32, name), getattr(xla32, name)) < 2e-6, name
+        assert relative_error(getattr(ours32, name), getattr(exact, name)) < (
+            2.0 * relative_error(getattr(xla32, name), getattr(exact, name)) + 1e-6), name
+
+
+@needs_kernel
+def test_batches_of_observers_are_summed_as_one():
+    """(n_batches, n_obs, n_elem) rays: one call, the same numbers as each batch alone."""
+    args = rays(jnp.float64, True)
+    batched = [a.reshape(4, -1, N_ELEM) for a in args[4:8]]
+    ours = _fast_ray.band_sum_partials(*args[:4], *batched, *args[8:])
+    alone = _fast_ray.band_sum_partials(*args)
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(ours, name).reshape(getattr(alone, name).shape), getattr(alone, name))
+
+
+def test_the_xla_path_without_the_kernel(monkeypatch):
+    """QSAM_JAX_NO_NATIVE=1 (as without a compiler): the XLA path's own numbers, batched alike."""
+    monkeypatch.setenv("QSAM_JAX_NO_NATIVE", "1")
+    assert not _fast_ray.PARTIALS_KERNEL.available()
+    args = rays(jnp.float64, True)
+    ours, theirs = _fast_ray.band_sum_partials(*args), xla_partials(*args)
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(ours, name), getattr(theirs, name))
+    batched = [a.reshape(4, -1, N_ELEM) for a in args[4:8]]
+    ours = _fast_ray.band_sum_partials(*args[:4], *batched, *args[8:])
+    for name in FIELDS:  # XLA fuses a batch of batches otherwise: rounding
+        assert relative_error(getattr(ours, name).reshape(getattr(theirs, name).shape), getattr(theirs, name)) < 1e-14
+
+
+@needs_kernel
+def test_the_mapping_gradient_is_the_xla_paths(monkeypatch):
+    """d SEL_av / d (every control point field) in a headwind, with the kernel and without it."""
+    ah1 = qs.aircraft.load("AH-1")
+    db = database(directional_spl())
+    traj = qs.trajectory.build(ah1, segments(-6.0, 0.05), end_x_ft=-500.0, end_airspeed_kt=60.0)
+    traj = eqx.tree_at(lambda t: t.wind_ft_s, traj, jnp.asarray(25.0))
+
+    def gradient():
+        sel_av = lambda t: qs.ground.map_noise(db, t, PLANE, n_time=None, element_chunk=8).sel_av_db  # noqa: E731
+        return eqx.filter_jit(eqx.filter_value_and_grad(sel_av))(traj)
+
+    value, ours = gradient()
+    monkeypatch.setattr(_fast_ray.PARTIALS_KERNEL, "runs", lambda dtype: False)
+    theirs_value, theirs = gradient()
+    assert float(value) == float(theirs_value)  # the forward pass does not use the kernel
+    for name in ("x_ft", "z_ft", "gamma", "alpha_tpp", "mu", "duration_s", "groundspeed_ft_s", "wind_ft_s"):
+        a, b = np.asarray(getattr(ours, name)), np.asarray(getattr(theirs, name))
+        np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-12 * np.max(np.abs(b)), err_msg=name)
