@@ -4,6 +4,8 @@
 received energy P = (R_s / rho)^2 S, its exposure P Delta t and its arrival time, the cotangents
 of every input: one pass over the bands (`received_band_sum_partials`) and a few dozen scalar
 operations for the geometry, instead of autodiff's linearised ray kept or recomputed per band.
+It is `ray_geometry`, the partials and `ray_cotangents` in turn: the mapping calls the three
+over a batch of rays, the partials of every ray in one compiled call (`_fast_ray`).
 
 The geometry, with R = r_o - r_h the ray from the control point, M the wind Mach vector and
 rho the bubble radius (`bubble_radius`), a = R - M rho the ray in the air mass, s = 1 + M.a/rho

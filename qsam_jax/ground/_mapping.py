@@ -282,9 +282,11 @@ def _perturbed(marks) -> bool:
 
 def _exposure_bwd(histories, residuals, cotangents):
     """Every input's cotangent in one pass over the rays: per element chunk, the spheres are
-    selected again (with their derivatives in the state) and each observer batch's rays are
-    recomputed once by `ray_vjp`, which sums each partial derivative over the bands with the
-    value; nothing of size observers x elements is kept."""
+    selected again (with their derivatives in the state), every observer batch's rays are
+    recomputed once (`ray_geometry`), the band sum's partials of all of them are summed over the
+    bands with the value in one call (`_fast_ray.band_sum_partials`: the compiled kernel where
+    it runs), and each batch's cotangents follow (`ray_cotangents`; together `ray_vjp`); nothing
+    of size observers x elements is kept."""
     (points, chunks, db, path), marks = residuals
     zero = lambda c, like: jnp.zeros_like(like) if isinstance(c, SymbolicZero) else c  # noqa: E731
     dose_ct = zero(cotangents[0], jnp.zeros(points.shape[:2], points.dtype))
@@ -588,7 +590,9 @@ def map_noise(
     **Cost:** observers x elements x bands work, in chunks. Reverse mode (`jax.grad`) uses a
     hand-written derivative (`_adjoint.ray_vjp`): the backward pass selects each chunk's
     spheres again and recomputes each ray once, with every partial derivative summed over the
-    bands in the same pass, so its memory does not grow with that product (under 1 GB peak
+    bands in the same pass (on the CPU by a compiled kernel, `_band_sum_kernel.cc`, built on
+    first use as the sphere kernels are; the XLA path without a compiler or with
+    ``QSAM_JAX_NO_NATIVE=1``), so its memory does not grow with that product (under 1 GB peak
     for the default plane and a 600-element approach with 24 bands). Forward mode (`jax.jvp`,
     `jax.jacfwd`) is not supported; second derivatives neither.
 
