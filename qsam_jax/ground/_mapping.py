@@ -44,7 +44,8 @@ from ._geometry import (
 from ._histories import resample_cubic
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import AbstractObservers
-from ._adjoint import ray_vjp
+from . import _fast_ray
+from ._adjoint import ray_cotangents, ray_geometry
 from ._ray import _DB, Weighting, band_weighting, received_band_sum
 
 WEIGHTINGS = ("A", "Z")
@@ -281,9 +282,11 @@ def _perturbed(marks) -> bool:
 
 def _exposure_bwd(histories, residuals, cotangents):
     """Every input's cotangent in one pass over the rays: per element chunk, the spheres are
-    selected again (with their derivatives in the state) and each observer batch's rays are
-    recomputed once by `ray_vjp`, which sums each partial derivative over the bands with the
-    value; nothing of size observers x elements is kept."""
+    selected again (with their derivatives in the state), every observer batch's rays are
+    recomputed once (`ray_geometry`), the band sum's partials of all of them are summed over the
+    bands with the value in one call (`_fast_ray.band_sum_partials`: the compiled kernel where
+    it runs), and each batch's cotangents follow (`ray_cotangents`; together `ray_vjp`); nothing
+    of size observers x elements is kept."""
     (points, chunks, db, path), marks = residuals
     zero = lambda c, like: jnp.zeros_like(like) if isinstance(c, SymbolicZero) else c  # noqa: E731
     dose_ct = zero(cotangents[0], jnp.zeros(points.shape[:2], points.dtype))
@@ -301,7 +304,8 @@ def _exposure_bwd(histories, residuals, cotangents):
                        ("the drag coefficient", marks[2].drag_coefficient)):
         if mark is not None:
             raise NotImplementedError(f"differentiating the ground mapping with respect to {name} is not supported")
-    vjp = _pairs(ray_vjp, "oeeeeeesppp")
+    geometry_at = _pairs(ray_geometry, "oees")
+    cotangents_at = _pairs(ray_cotangents, "ppeeesppp")
 
     def shared_zeros(**more):
         """Zero sums of the cotangents shared by every ray (the medium's; the band constants' and
@@ -321,14 +325,20 @@ def _exposure_bwd(histories, residuals, cotangents):
     def step(totals, xs):
         chunk, received_bar, arrival_bar = xs
         energy, d_state = db.select(chunk)
-        source = (chunk.centre, chunk.axes, chunk.duration_s, chunk.half_flight, energy, d_state)
+        # Every observer batch's rays, then their band sums' partials at once (one kernel call).
+        geometry = jax.lax.map(lambda observers: geometry_at(observers, chunk.centre, chunk.axes, path), points)
+        bands = _fast_ray.band_sum_partials(
+            energy, d_state, path.psi0, path.theta, geometry.psi, geometry.theta, geometry.rho, geometry.doppler,
+            path.absorption_db_per_ft, path.weighting,
+        )
 
         def batch(sums, ys):
-            observers, dose_bar, received_b, arrival_b = ys
+            dose_bar, received_b, arrival_b, geometry, band = ys
             exposure_bar = dose_bar[:, None] * chunk.weight[None, :]
             if not histories:
                 received_b = arrival_b = jnp.zeros_like(exposure_bar)
-            bars = vjp(observers, *source, path, exposure_bar, received_b, arrival_b)
+            bars = cotangents_at(geometry, band, chunk.axes, chunk.duration_s, chunk.half_flight, path, exposure_bar,
+                                 received_b, arrival_b)
             element = {k: jnp.sum(bars[k], axis=0) for k in ("ray", "axes", "duration_s", "half_flight", "state",
                                                                "source_time_s")}
             shared = {k: jnp.sum(bars[k], axis=(0, 1)) for k in ("wind_mach", "sound_speed_ft_s", "radius_ft")}
@@ -346,7 +356,8 @@ def _exposure_bwd(histories, residuals, cotangents):
              "state": jnp.zeros((element_chunk, 2), points.dtype), "source_time_s": jnp.zeros_like(chunk.duration_s)},
             shared_zeros(energy=energy),
         )
-        ys = (points, dose_ct, received_bar, arrival_bar) if histories else (points, dose_ct, dose_ct, dose_ct)
+        ys = (dose_ct, received_bar, arrival_bar) if histories else (dose_ct, dose_ct, dose_ct)
+        ys = (*ys, geometry, bands)
         (element, shared), observer_bar = jax.lax.scan(batch, zeros, ys)
         if sphere_data:
             _, pull = jax.vjp(lambda t: eqx.tree_at(lambda d: d.table, db, t).select(chunk)[0], db.table)
@@ -579,7 +590,9 @@ def map_noise(
     **Cost:** observers x elements x bands work, in chunks. Reverse mode (`jax.grad`) uses a
     hand-written derivative (`_adjoint.ray_vjp`): the backward pass selects each chunk's
     spheres again and recomputes each ray once, with every partial derivative summed over the
-    bands in the same pass, so its memory does not grow with that product (under 1 GB peak
+    bands in the same pass (on the CPU by a compiled kernel, `_band_sum_kernel.cc`, built on
+    first use as the sphere kernels are; the XLA path without a compiler or with
+    ``QSAM_JAX_NO_NATIVE=1``), so its memory does not grow with that product (under 1 GB peak
     for the default plane and a 600-element approach with 24 bands). Forward mode (`jax.jvp`,
     `jax.jacfwd`) is not supported; second derivatives neither.
 
