@@ -32,15 +32,18 @@ SMALL_AIRCRAFT = "AH-1"
 # Fig. 5.16 reaches alpha_TPP +13.5 deg at mu = 0.10 and R/S ~ 1100 ft/min.
 SMALL_MU = np.linspace(0.06, 0.26, 11)
 SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 13.5, 13)
-# Coarser than the seed's source model (BVISourceModel defaults) to build in minutes on two
-# cores: a 10 deg sphere grid, 1 deg azimuth steps and bands to 2.5 kHz, which hold the
-# A-weighted BVI energy (its peak bands are 0.5-2 kHz for the AH-1).
-# The wake step and span stations are the unconverged 5 deg and 32 (the model's defaults,
-# 2.5 deg and 64, cost four times as much in the airloads and twice in the acoustics): P_av
-# within 0.01 dB of converged, bands up to several dB off (tests/source/test_convergence.py).
+# Coarser than the seed's source model (BVISourceModel defaults) where that costs little: a
+# 10 deg sphere grid, 1 deg azimuth steps and bands to 2.5 kHz, which hold the A-weighted BVI
+# energy (its peak bands are 0.5-2 kHz for the AH-1). The wake step and span stations are the
+# model's converged 2.5 deg and 64 (tests/source/test_convergence.py): with the compiled kernels
+# the 143 spheres build in about a minute on two cores (51 s with compilation, against 30 s at
+# the earlier unconverged 5 deg / 32, in one run at load 5.5). The ground trends moved by at most 0.6 dB between the two
+# (tests/ground/test_seed_trends.py). The (mu, alpha_TPP) grid, not the model, limits this
+# database: its 1.5 deg alpha_TPP step does not resolve the ~2 deg wide P_av peak (at mu 0.165
+# spheres computed at the state give 106.5 dB at alpha_TPP 3.75-4 deg, the interpolation 103.8).
 SMALL_MODEL = {
-    "wake_step_deg": 5.0,
-    "span_stations": 32,
+    "wake_step_deg": 2.5,
+    "span_stations": 64,
     "resolution_deg": 10.0,
     "azimuth_step_deg": 1.0,
     "samples_per_revolution": 2048,
@@ -92,7 +95,7 @@ def small_database(
     folder: str | os.PathLike[str] | None = None, *, workers: int = 1, progress: bool = True
 ) -> SphereDatabase:
     """The small AH-1 database (`SMALL_MU` x `SMALL_ALPHA_TPP_DEG`, source model `SMALL_MODEL`),
-    built on first use (minutes on two cores; `workers` local processes) and loaded after, in
+    built on first use (about a minute on two cores; `workers` local processes) and loaded after, in
     the caller's float precision."""
     path = small_database_path(folder)
     path.parent.mkdir(parents=True, exist_ok=True)

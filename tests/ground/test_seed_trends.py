@@ -6,9 +6,12 @@ itself warns that its levels are trends, not absolute (section 5.2). So these te
 seed's *trends* and each docstring states our numbers beside the seed's. The observer plane is
 the seed's (Fig. 5.8) at 8 x its spacing (440 ft): every test here passes (and the expected
 failure still fails) with the plane at 220 ft too; values move by up to 1.7 dB (the low -2 deg
-pass), noted where given.
+pass), noted where given. The database is made at the source model's converged wake step and
+span stations (2.5 deg, 64); where the earlier 5 deg / 32 database gave numbers 0.1 dB or more
+apart, they follow in braces {}: every trend held on both.
 """
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -98,11 +101,13 @@ def wind_sweeps(db, ah1):
 def test_fig_5_9_the_minus_4_deg_approach_is_the_loudest(calm):
     """Fig. 5.9, mu = 0.165: "the highest ground noise is predicted for this descent approach" (-4 deg).
 
-    Ours (440 ft plane; 220 ft in brackets): SEL_av 101.4, 106.8, 106.0, 92.9 dBA [99.8, 106.5,
-    106.0, 93.1] and peak SEL 116.4, 119.9, 117.8, 101.5 dBA [116.4, 119.9, 117.8, 104.7] at -2,
-    -4, -6, -8 deg (the coarse plane over-weighs the loud centre line of the low -2 deg pass):
-    -4 deg is the loudest by both, -6 deg close behind (our P_av ridge at mu 0.165 lies at alpha_TPP 4.5-7.5 deg,
-    the seed's at the -4 deg state, +2.6 deg). The seed gives no numbers for these maps.
+    Ours (440 ft plane; 220 ft in brackets): SEL_av 101.1 {101.4}, 106.7 {106.8}, 106.0, 92.9 dBA
+    [99.4 {99.8}, 106.4 {106.5}, 106.0, 93.1] and peak SEL 116.1 {116.4}, 119.9, 117.8, 101.5 dBA
+    [116.1 {116.4}, 119.9, 117.8, 104.7] at -2, -4, -6, -8 deg (the coarse plane over-weighs the
+    loud centre line of the low -2 deg pass): -4 deg is the loudest by both, -6 deg close behind.
+    Our P_av at mu 0.165 peaks between the two states (spheres computed at the state: 106.5 dB at
+    alpha_TPP 3.75-4 deg, gamma -5.2 deg; -4 and -6 deg are at 2.63 and 4.63 deg), the seed's at
+    about -5 deg (section 5.3.3.1). The seed gives no numbers for these maps.
     """
     fig_5_9 = calm["fig_5_9"]
     sel_av = dict(zip(FIG_5_9_GAMMA_DEG, np.asarray(fig_5_9.sel_av_db).tolist()))
@@ -117,9 +122,10 @@ def test_fig_5_9_footprints_turn_asymmetric_past_minus_4_deg(calm):
     corresponding to peak BVI noise radiation (gamma steeper than -4 deg)".
 
     Asymmetry: the rms over the plane of SEL(x, y) - SEL(x, -y), and the energy-mean SEL of the
-    advancing side (y > 0) less the retreating side's. Ours (440 ft plane): rms 0.6, 1.0, 11.2,
-    11.1 dB and advancing - retreating -0.5, +1.3, +11.1, +11.4 dB at -2, -4, -6, -8 deg (220 ft:
-    rms 0.7, 1.0, 11.4, 11.3; -0.8, +1.3, +10.0, +10.6 dB): the
+    advancing side (y > 0) less the retreating side's. Ours (440 ft plane): rms 0.9 {0.6}, 0.9
+    {1.0}, 11.2, 11.1 dB and advancing - retreating -0.9 {-0.5}, +1.1 {+1.3}, +11.1, +11.4 dB at
+    -2, -4, -6, -8 deg (220 ft: rms 0.9 {0.7}, 0.9 {1.0}, 11.4, 11.3; -1.1 {-0.8}, +1.2 {+1.3},
+    +10.0, +10.6 dB): the
     footprint tilts to the advancing side as the seed's does ("directed more toward the
     advancing side of the rotor (top-half of plane)", section 5.2.1).
     """
@@ -143,7 +149,7 @@ def test_fig_5_11_to_5_15_peak_and_loud_area_are_largest_near_mu_0_14(calm):
     ... The area on the ground with SEL values over a 100 dB becomes a maximum at 0.14".
 
     The seed's 100 dB is its own scale; ours is 10 dB below the loudest SEL of the sweep. Ours
-    (440 ft plane): peak SEL 112.2, 119.6, 121.4, 123.1, 121.5, 118.7, 112.7, 115.5, 112.1 dBA
+    (440 ft plane): peak SEL 111.6 {112.2}, 119.6, 121.4, 123.1, 121.5, 118.7, 112.6 {112.7}, 115.5, 112.1 dBA
     and area above it 0, 1.06, 2.03, 3.19, 2.23, 1.06, 0, 0.29, 0 million ft^2 at mu = 0.10,
     0.12, 0.13, 0.14, 0.15, 0.16, 0.18, 0.20, 0.24: both largest at mu = 0.14, as the seed's.
     (The seed's peak rises again beyond mu = 0.21; ours has its second rise earlier, from a
@@ -168,14 +174,15 @@ def test_fig_5_16_sel_av_ridge_near_700_ft_min_follows_p_av(db, calm):
     SEL_av curves match the trends of average sound power (P_av) ... so well".
 
     Ours (440 ft plane), SEL_av at R/S = 300, 500, 700, 900, 1100 ft/min:
-    mu 0.12: 97.4, 104.2, 107.0, 102.2, 86.9 dBA; mu 0.16: 101.0, 106.3, 107.4, 98.2, 85.9;
-    mu 0.20: 99.2, 108.4, 108.7, 105.6, 93.1; mu 0.24: 96.4, 100.4, 110.2, 110.6, 101.7:
-    loudest at 700, 700, 700, 900 ft/min, and P_av of each descent's sphere (Fig. 5.6b's
-    quantity) peaks at the same rates of sink (P_av 103.9, 104.5, 104.6, 106.8 dB there);
-    correlation of SEL_av with P_av over the 20 cases 0.94. The seed also finds SEL_av falling
-    faster than P_av above the ridge ("larger when rates of sink are greater than 700 ft/min",
-    spreading and absorption over the higher path): ours falls 20.1, 21.5, 15.6, 8.9 dB from the
-    peak to 1100 ft/min against P_av's 13.1, 14.4, 9.4, 5.7 dB.
+    mu 0.12: 96.6 {97.4}, 104.2, 107.0, 102.2, 86.8 {86.9} dBA; mu 0.16: 100.6 {101.0}, 106.3,
+    107.4, 98.2, 85.9; mu 0.20: 99.2, 108.3 {108.4}, 108.7, 105.7 {105.6}, 93.0 {93.1}; mu 0.24:
+    96.3 {96.4}, 100.2 {100.4}, 110.1 {110.2}, 110.6, 101.7: loudest at 700, 700, 700, 900
+    ft/min, and P_av of each descent's sphere (Fig. 5.6b's quantity) peaks at the same rates of
+    sink (P_av 103.8 {103.9}, 104.5, 104.7 {104.6}, 106.8 dB there); correlation of SEL_av with
+    P_av over the 20 cases 0.95 {0.94}. The seed also finds SEL_av falling faster than P_av above
+    the ridge ("larger when rates of sink are greater than 700 ft/min", spreading and absorption
+    over the higher path): ours falls 20.2 {20.1}, 21.5, 15.6, 8.9 dB from the peak to 1100
+    ft/min against P_av's 13.0 {13.1}, 14.4, 9.5 {9.4}, 5.7 dB.
     """
     rs_sweep = calm["rs"]
     sel_av = np.asarray(rs_sweep.sel_av_db)
@@ -216,10 +223,10 @@ def test_fig_5_17_5_18_deceleration_lowers_sel_under_the_decelerating_segment(ca
     (the seed does not give its speeds; from 93 kt the -6 deg path from 1000 ft is too short to
     reach 53 kt): 93 kt decelerating from the start of the descent (x ~ 8455 ft) to 62 kt at
     x = 0. Region: observers under the decelerating segment, |y| <= 1100 ft. Ours (440 ft plane):
-    energy-mean SEL there 101.5 dBA (0.05 g) against 109.3, 112.6, 108.9, 105.8, 106.9 dBA for
-    the constant speeds 53, 63, 73, 83, 93 kt, and 102.5 dBA (0.025 g, a longer region) against
-    108.3, 111.7, 108.3, 105.0, 106.1 dBA; SEL_av 100.7 and 100.1 dBA against 105.9, 109.3,
-    106.0, 103.0, 104.0.
+    energy-mean SEL there 101.5 dBA (0.05 g) against 109.3, 112.5 {112.6}, 108.9, 105.8, 106.9
+    dBA for the constant speeds 53, 63, 73, 83, 93 kt, and 102.4 {102.5} dBA (0.025 g, a longer
+    region) against 108.2 {108.3}, 111.7, 108.3, 105.0, 106.1 dBA; SEL_av 100.7 and 100.1 dBA
+    against 105.9, 109.2 {109.3}, 106.0, 103.0, 104.0.
     (The seed's SEL_av of the 0.05 g approach is 82.6 dB, section 5.3.4: its scale is not ours.)
     """
     traj, noise = decelerating[decel_g]
@@ -237,7 +244,7 @@ def test_fig_5_17_5_18_the_loudest_sel_is_at_the_end_louder_for_the_gentler_dece
     with higher noise levels compared to the 0.05g case".
 
     Ours (440 ft plane): the loudest SEL of both is at x = 0, y = 0: 116.9 dBA (0.05 g) and
-    120.2 dBA (0.025 g).
+    120.1 {120.2} dBA (0.025 g).
     """
     peaks = {}
     for decel_g, (_, noise) in decelerating.items():
@@ -251,7 +258,8 @@ def test_fig_5_19_doubling_the_flat_plate_area_lowers_sel_across_the_plane(db, a
     """Fig. 5.19, 93 kt (mu = 0.210), -3 deg, f 14 -> 28 ft^2 on the descent: "Substantial reductions
     in SEL levels are noted over the entire ground plane."
 
-    Ours (440 ft plane): SEL lower at every observer, by 14.1-18.4 dB; SEL_av 108.2 -> 91.0 dBA.
+    Ours (440 ft plane): SEL lower at every observer, by 13.9-18.3 {14.1-18.4} dB; SEL_av 108.1
+    {108.2} -> 91.0 dBA.
     The descent from 1000 ft begins at x = 18,081 ft, so the level entry starts at 18,600 ft.
     """
     noise = {
@@ -270,9 +278,11 @@ def test_fig_5_26_to_5_28_strategy_1_winds(wind_sweeps):
     Seed: at -6 deg "with headwinds, the peak SEL values on the ground increase slightly, and with
     tailwinds the levels are reduced"; at -3 deg "headwinds cause the peak ground noise levels to
     decrease and tailwinds cause the levels to increase". Ours (SEL_av, 440 ft plane):
-    -6 deg: 94.4 / 106.0 / 107.8 dBA (tailwind / calm / headwind), peak 102.8 / 117.8 / 120.0;
-    -3 deg: 106.0 / 104.0 / 102.2 dBA, peak 119.8 / 118.3 / 116.7. Every sign as the seed's.
-    (The seed's -6 deg SEL_av peaks at a 10 kt headwind and falls beyond; ours still rises at 20 kt.)
+    -6 deg: 94.4 / 106.0 / 107.8 dBA (tailwind / calm / headwind), peak 102.7 {102.8} / 117.8 /
+    120.0; -3 deg: 105.9 {106.0} / 103.7 {104.0} / 101.9 {102.2} dBA, peak 119.7 {119.8} / 118.0
+    {118.3} / 116.4 {116.7}. Every sign as the seed's. (The seed's -6 deg SEL_av peaks at a 10 kt
+    headwind and falls beyond; from this database ours still rises at 20 kt, 107.0 dBA at 10 kt:
+    the grid's doing, see the next test.)
     """
     sel_av = np.asarray(wind_sweeps["airspeed"].sel_av_db)
     peak = np.asarray(wind_sweeps["airspeed"].peak_sel_db)
@@ -282,6 +292,47 @@ def test_fig_5_26_to_5_28_strategy_1_winds(wind_sweeps):
         assert metric[steep, head] > metric[steep, calm] > metric[steep, tail], metric
         assert metric[shallow, head] < metric[shallow, calm] < metric[shallow, tail], metric
     assert sel_av[steep, calm] - sel_av[steep, tail] > 5.0  # the tailwind's "significant reduction"
+
+
+def sphere_at(ah1, mu: float, alpha_tpp: float) -> np.ndarray:
+    """The band levels (float64) of the small database's sphere computed at (mu, alpha_TPP) itself,
+    in float32 with the database's source model."""
+    with jax.enable_x64(False):
+        ac = jax.tree.map(lambda a: jnp.asarray(np.asarray(a)) if isinstance(a, jax.Array) else a, ah1)
+        sphere = qs.source.radiation_sphere(ac, mu, alpha_tpp, model=qs.spheres.SMALL_MODEL)
+        return np.asarray(sphere.spl_db, dtype=float)
+
+
+def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind_with_spheres_at_the_states(db, ah1):
+    """Fig. 5.28, -6 deg, strategy 1: "As headwind values increase from 0 to 10 knots, the P_av
+    values increase steadily, peaking at conditions corresponding to 10 knots, which corresponds
+    to an effective/aerodynamic flight path angle of -5.1 deg", and SEL_av falls again beyond.
+
+    Our 10 kt state has gamma_a -5.18 deg (alpha_TPP 3.81 deg), where our P_av peaks too
+    (spheres computed at the states: 103.3, 106.8, 103.7 dB at 0, 10, 20 kt; the database's
+    1.5 deg alpha_TPP step, nodes 3.0 and 4.5 deg, flattens that to 103.7, 103.8, 103.6). The
+    headwind also slows the ground speed (73 -> 63 -> 53 kt), lengthening the exposure by 0.6
+    and 1.4 dB. Mapped from the database SEL_av therefore rises 106.0, 107.0, 107.8 dBA (above);
+    mapped from each approach's own two spheres (level entry, descent) it is 105.3, 111.1,
+    107.8 dBA: the seed's peak at 10 kt.
+    """
+    sel_av = {}
+    level = None
+    for wind in (0.0, 10.0, 20.0):
+        traj = qs.trajectory.approach(ah1, -6.0, 73.0, wind_kt=wind, strategy="airspeed")
+        segment, valid = np.asarray(traj.segment_index), np.asarray(traj.valid)
+        first, descent = np.flatnonzero(segment == 0)[0], np.flatnonzero((segment == 1) & valid)
+        states = [(float(traj.mu[n]), float(traj.alpha_tpp[n])) for n in (first, descent[len(descent) // 2])]
+        level = sphere_at(ah1, *states[0]) if level is None else level  # the same airspeed, level: one sphere
+        mu = np.asarray(traj.mu)[valid]
+        # The two spheres at both ends of a sliver of mu: every element selects its own exactly.
+        own = qs.spheres.SphereDatabase.from_arrays(
+            mu=np.array([mu.min() - 1e-4, mu.max() + 1e-4]), alpha_tpp=np.array([states[0][1], states[1][1]]),
+            psi=db.psi, theta=db.theta, band_hz=db.band_hz, radius_ft=db.radius_ft, aircraft=ah1,
+            spl_db=np.stack([np.stack([level, sphere_at(ah1, *states[1])])] * 2),
+        )
+        sel_av[wind] = float(ground.map_noise(own, traj, PLANE, n_time=None).sel_av_db)
+    assert sel_av[10.0] > sel_av[0.0] + 1.0 and sel_av[10.0] > sel_av[20.0] + 1.0, sel_av
 
 
 def test_fig_5_32_strategy_2_headwind_raises_sel_av(wind_sweeps):
@@ -294,13 +345,39 @@ def test_fig_5_32_strategy_2_headwind_raises_sel_av(wind_sweeps):
     assert sel_av[1, 2] > sel_av[1, 1] + 1.0, sel_av
 
 
+def test_strategy_2_changes_sel_av_through_the_spheres_alone(db, ah1):
+    """Strategy 2 holds the path in space and the ground speed (eq 5.13), so a wind changes the
+    ground noise only through the spheres selected (airspeed and gamma_a, hence mu and alpha_TPP)
+    and the propagation in the moving air. -6 deg, 73 kt, 20 kt tailwind: the same times,
+    positions and ground speeds as in calm air; flown with the calm approach's spheres (keeping
+    its own tilt, drifting bubble and Doppler shift) SEL_av is the calm 106.0 dBA within 0.2 dB
+    (ours +0.09 dB: drift and Doppler +0.06, tilt +0.01): the +1.26 dB of the tailwind is the
+    spheres' (P_av +0.94 dB from the calm state to the tailwind's, below).
+    """
+    calm, tail = (qs.trajectory.approach(ah1, -6.0, 73.0, wind_kt=w, strategy="groundspeed") for w in (0.0, -20.0))
+    for field in ("t_s", "x_ft", "z_ft", "groundspeed_ft_s"):
+        np.testing.assert_allclose(getattr(tail, field), getattr(calm, field), rtol=1e-12, atol=1e-9)
+    tilt = tail.gamma_air + tail.alpha_tpp
+    calm_spheres = eqx.tree_at(lambda t: (t.mu, t.alpha_tpp, t.gamma_air), tail,
+                               (calm.mu, calm.alpha_tpp, tilt - calm.alpha_tpp))
+    sel_av = {name: float(ground.map_noise(db, traj, PLANE, n_time=None).sel_av_db)
+              for name, traj in (("calm", calm), ("tail", tail), ("tail, calm spheres", calm_spheres))}
+    assert abs(sel_av["tail, calm spheres"] - sel_av["calm"]) < 0.2, sel_av
+    assert sel_av["tail"] - sel_av["tail, calm spheres"] > 1.0, sel_av
+
+
 @pytest.mark.xfail(
     strict=True,
     reason=(
-        "modelling gap in our source model: the seed's P_av ridge falls as mu decreases at constant rate of sink "
-        "(Fig. 5.33), so a strategy-2 tailwind (airspeed 73 -> 53 kt at 773 ft/min) lowers SEL_av; our small "
-        "database's P_av is as high at (mu 0.12, alpha_TPP 7.5 deg) as at the calm state (104.7 vs ~105 dB), "
-        "and SEL_av rises 106.0 -> 107.3 dBA"
+        "a difference of the source model, not of the strategy or the mapping: -6 deg, 73 kt ground speed, R/S "
+        "773 ft/min held (as the seed's procedure 2); the 20 kt tailwind flies 53.2 kt (the seed's 'about 53'), "
+        "gamma_a -8.25 deg, so (mu, alpha_TPP) (0.165, 4.63 deg) -> (0.120, 7.53 deg). SEL_av 106.00 -> 107.26 "
+        "dBA: the spheres +1.19, tilt +0.01, drift and Doppler +0.06, level entry 0.00, exposure time 0 (same "
+        "ground speed and times). P_av of the states rises, database 103.65 -> 104.59 dB, spheres computed at "
+        "the states 103.29 -> 104.63 (SEL_av from those: 105.33 -> 107.27), where the seed's falls (Fig. 5.33): "
+        "our P_av ridge lies at ~770 ft/min at 53 kt (104.7 dB) and ~680 ft/min at 73 kt (106.5 dB, 1.5-2 deg "
+        "wide in alpha_TPP), so along 773 ft/min the calm state is on the 73 kt ridge's steep flank and the "
+        "tailwind's on the 53 kt ridge; the seed's low-speed maximum is near gamma -7.5 deg (Fig. 5.6c)"
     ),
 )
 def test_fig_5_32_strategy_2_tailwind_lowers_sel_av(wind_sweeps):
@@ -317,7 +394,7 @@ def test_fig_5_35_decelerating_approach_in_wind_under_strategy_2(db, ah1):
     flown by strategy 2. Seed: SEL_av 82.6 dB calm, 88.9 dB (+6.3) in a 20 kt headwind (airspeed
     113 kt on the constant-speed part), 80.3 dB (-2.3) in a 20 kt tailwind.
 
-    Ours (440 ft plane): 100.7 dBA calm, 106.1 dBA (+5.4) headwind, 97.7 dBA (-3.1) tailwind.
+    Ours (440 ft plane): 100.7 dBA calm, 106.1 dBA (+5.3 {+5.4}) headwind, 97.7 dBA (-3.1) tailwind.
     """
     sel_av = {
         w: float(ground.map_noise(
