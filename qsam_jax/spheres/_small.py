@@ -37,10 +37,13 @@ SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 13.5, 13)
 # energy (its peak bands are 0.5-2 kHz for the AH-1). The wake step and span stations are the
 # model's converged 2.5 deg and 64 (tests/source/test_convergence.py): with the compiled kernels
 # the 143 spheres build in about a minute on two cores (51 s with compilation, against 30 s at
-# the earlier unconverged 5 deg / 32, in one run at load 5.5). The ground trends moved by at most 0.6 dB between the two
-# (tests/ground/test_seed_trends.py). The (mu, alpha_TPP) grid, not the model, limits this
-# database: its 1.5 deg alpha_TPP step does not resolve the ~2 deg wide P_av peak (at mu 0.165
-# spheres computed at the state give 106.5 dB at alpha_TPP 3.75-4 deg, the interpolation 103.8).
+# the earlier unconverged 5 deg / 32, in one run at load 5.5); the ground trends moved by at
+# most 0.6 dB between the two (tests/ground/test_seed_trends.py). The (mu, alpha_TPP) grid, not
+# the model, limits this database: its 1.5 deg alpha_TPP step does not resolve the ~2 deg wide
+# P_av peak (at mu 0.165 spheres computed at the state give 106.5 dB at alpha_TPP 3.75-4 deg,
+# the interpolation 103.8), and on a 0.01 x 0.5 deg grid (777 spheres, 5.2 min with two
+# workers) the mapped SEL_av of the trend approaches moves by up to 3.8 dB and two of the
+# seed's trends fail (the module docstring of tests/ground/test_seed_trends.py).
 SMALL_MODEL = {
     "wake_step_deg": 2.5,
     "span_stations": 64,

@@ -8,7 +8,12 @@ the seed's (Fig. 5.8) at 8 x its spacing (440 ft): every test here passes (and t
 failure still fails) with the plane at 220 ft too; values move by up to 1.7 dB (the low -2 deg
 pass), noted where given. The database is made at the source model's converged wake step and
 span stations (2.5 deg, 64); where the earlier 5 deg / 32 database gave numbers 0.1 dB or more
-apart, they follow in braces {}: every trend held on both.
+apart, they follow in braces {}: every trend held on both. The database's (mu, alpha_TPP) grid
+(0.02 x 1.5 deg) limits these numbers more than the model does: our P_av peak is about 2 deg
+wide in alpha_TPP. On a grid of 0.01 x 0.5 deg (777 spheres) they move by up to 4.8 dB
+(SEL_av by up to 3.8 dB) and two tests here fail: the -4 deg footprint leans 2.0 dB to the
+retreating side (rms 2.54 dB, the test allows 2.5), and the Fig. 5.35 tailwind raises SEL_av
+(97.4 -> 98.8 dBA, as strategy 2's constant-speed tailwind does); the others pass.
 """
 
 import equinox as eqx
