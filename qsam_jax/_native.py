@@ -8,15 +8,16 @@ compiler ($CXX, else ``c++``) at `FLAGS` (OpenMP threads; ``OMP_NUM_THREADS`` se
 flags, the compiler's version, the JAX version (its FFI headers) and the CPU (machine, model name
 and instruction-set flags: a ``-march=native`` library must not run on another CPU). The library
 is written under a temporary name and renamed, so concurrent builds (spawned build workers)
-never load a half-written file. A compiler without OpenMP gets a second, single-threaded build
-(the kernels' ``#pragma omp`` lines are then ignored). If the compiler is missing or fails, one
+never load a half-written file. A compiler that refuses -fopenmp gets a second, single-threaded
+build (``-fopenmp-simd``: the parallel pragmas are ignored, the simd ones kept), with a warning. If the compiler is missing or fails, one
 warning names the reason and the caller's XLA path is used; ``QSAM_JAX_NO_NATIVE=1`` asks for
 the XLA path. The FFI targets are registered for the CPU only, so `NativeKernel.runs` is False
 on another default backend.
 
 The kernels are compiled without -ffast-math and with -ffp-contract=off (no fused multiply-adds
 the XLA paths would not make either; -fno-math-errno and -fno-trapping-math only let sqrt, floor
-and ceil vectorise), so that each performs its XLA path's floating-point operations.
+and ceil vectorise), so that each performs its XLA path's floating-point operations, except
+where its module says otherwise (the order of a sum, an exp of its own).
 
 `xla_gradient` pairs a kernel with its XLA path for reverse mode: the forward pass is the kernel,
 the backward pass `jax.vjp` of the XLA path (which recomputes the forward pass), so gradients
@@ -70,7 +71,9 @@ def _library_path(compiler: list[str], source: pathlib.Path, flags: Sequence[str
     """Where `source`'s library built by `compiler` at `flags` is cached."""
     from .spheres._small import cache_dir  # not at import: spheres imports source, which imports this
 
-    version = subprocess.run([*compiler, "--version"], capture_output=True, text=True, check=True).stdout
+    version = subprocess.run(
+        [*compiler, "--version"], capture_output=True, text=True, check=True, timeout=COMPILE_TIMEOUT_S
+    ).stdout
     digest = hashlib.sha256()
     for part in (source.read_bytes(), " ".join(flags).encode(), version.encode(), jax.__version__.encode(),
                  _cpu_identity().encode()):
@@ -97,23 +100,25 @@ def _build(compiler: list[str], path: pathlib.Path, source: pathlib.Path, flags:
             os.remove(temporary)
 
 
+SERIAL_FLAGS = tuple("-fopenmp-simd" if f == "-fopenmp" else f for f in FLAGS)  # the simd pragmas still count
+
+
 def _built_library(compiler: list[str], source: pathlib.Path) -> pathlib.Path:
-    """The cached library of `source`, built if missing: with OpenMP, else (a compiler without
-    it, as Apple's clang) single-threaded, with one warning saying so."""
-    serial_flags = tuple(f for f in FLAGS if f != "-fopenmp")
-    threaded, serial = (_library_path(compiler, source, flags) for flags in (FLAGS, serial_flags))
-    for path in (threaded, serial):
-        if path.exists():
-            return path
-    try:
-        _build(compiler, threaded, source, FLAGS)
-        return threaded
-    except RuntimeError as threaded_error:
+    """The cached library of `source`, built if missing: with OpenMP, else, where the compiler
+    says it has no OpenMP (Apple's clang), single-threaded, with a warning each time it loads."""
+    threaded, serial = (_library_path(compiler, source, flags) for flags in (FLAGS, SERIAL_FLAGS))
+    if not threaded.exists() and not serial.exists():
         try:
-            _build(compiler, serial, source, serial_flags)
-        except RuntimeError:
-            raise threaded_error from None  # not OpenMP's fault: report the first failure
-    warnings.warn(f"qsam_jax: {source.name} built without OpenMP (it failed with -fopenmp), so it runs on one "
+            _build(compiler, threaded, source, FLAGS)
+        except RuntimeError as error:
+            # Only OpenMP's absence earns the serial build (a full disk or a bad edit must not
+            # leave a cached single-threaded library behind).
+            if "openmp" not in str(error).split("failed:", 1)[-1].lower():
+                raise
+            _build(compiler, serial, source, SERIAL_FLAGS)
+    if threaded.exists():
+        return threaded
+    warnings.warn(f"qsam_jax: {source.name} is built without OpenMP ({compiler[0]} has none), so it runs on one "
                   "thread", RuntimeWarning, stacklevel=5)
     return serial
 
@@ -173,6 +178,7 @@ def xla_gradient(kernel: Callable, xla: Callable, nondiff_argnums: tuple[int, ..
     The returned function is a `jax.custom_vjp`: its forward pass calls `kernel`, its backward
     pass `jax.vjp` of `xla` at the same arguments (`nondiff_argnums`: static ones, passed to both).
     """
+    nondiff_argnums = tuple(sorted(nondiff_argnums))  # `at` below fills the positions in order
     function = jax.custom_vjp(kernel, nondiff_argnums=nondiff_argnums)
 
     def forward(*args):

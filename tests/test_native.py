@@ -9,7 +9,6 @@ library, reused rather than rebuilt, and built without OpenMP where the compiler
 import pathlib
 import stat
 import subprocess
-import warnings
 
 import jax
 import jax.numpy as jnp
@@ -89,25 +88,27 @@ def test_a_compiler_without_openmp_gets_a_single_threaded_build(monkeypatch, tmp
     with pytest.warns(RuntimeWarning, match="without OpenMP"):
         path = _native._built_library(["c++"], KERNEL.source)
     assert path.exists() and path.parent == tmp_path / "native"
-    assert ["-fopenmp" in c for c in commands] == [True, False]
-    # Found in the cache the next time: neither build is tried again.
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    assert [("-fopenmp" in c, "-fopenmp-simd" in c) for c in commands] == [(True, False), (False, True)]
+    # Found in the cache the next time: not built again, and the warning repeats (one thread).
+    with pytest.warns(RuntimeWarning, match="without OpenMP"):
         assert _native._built_library(["c++"], KERNEL.source) == path
     assert len(commands) == 2
 
 
-def test_a_failure_that_is_not_openmp_s_reports_the_first_error(monkeypatch, tmp_path):
+def test_a_failure_that_is_not_openmp_s_is_reported_and_caches_nothing(monkeypatch, tmp_path):
     monkeypatch.setenv("QSAM_JAX_CACHE", str(tmp_path))
+    commands = []
 
     def broken(command, **_):
         if "--version" in command:
             return subprocess.CompletedProcess(command, 0, "fake c++ 1.0\n", "")
-        return subprocess.CompletedProcess(command, 1, "", f"error {'with' if '-fopenmp' in command else 'without'}")
+        commands.append(command)
+        return subprocess.CompletedProcess(command, 1, "", "No space left on device")
 
     monkeypatch.setattr(_native.subprocess, "run", broken)
-    with pytest.raises(RuntimeError, match="error with"):
+    with pytest.raises(RuntimeError, match="No space left"):
         _native._built_library(["c++"], KERNEL.source)
+    assert len(commands) == 1 and not list((tmp_path / "native").iterdir())
 
 
 def test_xla_gradient_is_the_kernel_forward_and_the_xla_reverse_mode():

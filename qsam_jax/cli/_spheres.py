@@ -10,7 +10,7 @@ import sys
 import numpy as np
 
 from .. import aircraft, spheres, units
-from ..spheres._build import PrecisionMismatchError
+from ..spheres import PrecisionMismatchError
 from .._validation import check_range
 from . import _args, _pending
 

@@ -86,10 +86,12 @@ inline __attribute__((always_inline)) T vector_exp(T x) {
 
 template <typename T>
 inline int32_t to_int32(T x) {
-  // XLA's float -> s32 conversion saturates and sends NaN to 0; so does this.
+  // XLA's float -> s32 conversion saturates (x >= 2^31 gives INT32_MAX, in float32 and float64
+  // alike) and sends NaN to 0; so does this (as _farassat_kernel.cc's). Below 2^31 it is exact.
   if (!(x == x)) return 0;
-  const T top = static_cast<T>(2147483520.0), bottom = static_cast<T>(-2147483648.0);
-  return static_cast<int32_t>(x < bottom ? bottom : (x > top ? top : x));
+  const T two_31 = static_cast<T>(2147483648.0);
+  if (x >= two_31) return std::numeric_limits<int32_t>::max();
+  return static_cast<int32_t>(x < -two_31 ? -two_31 : x);
 }
 
 inline int32_t python_mod(int32_t a, int32_t n) {  // jnp.mod: the sign of the divisor (n > 0 here)
@@ -241,7 +243,7 @@ ffi::Error Impl(ffi::Buffer<DT> energy, ffi::Buffer<DT> d_state, ffi::Buffer<DT>
         "qsam band-sum kernel: energy must be (n_elem, n_psi, n_theta, n_band), the rays (n_obs, n_elem)");
   const Shape s{ray_dims[0], dims[0], dims[1], dims[2], dims[3]};
   const size_t rays = static_cast<size_t>(s.n_obs * s.n_elem), n_band = static_cast<size_t>(s.n_band);
-  if (s.n_theta < 2 || theta_grid.element_count() != static_cast<size_t>(s.n_theta) ||
+  if (s.n_psi < 1 || s.n_theta < 2 || theta_grid.element_count() != static_cast<size_t>(s.n_theta) ||
       constants.element_count() != kConstants || absorption.element_count() != n_band ||
       factor.element_count() != n_band || band_hz_sq.element_count() != n_band || theta.element_count() != rays ||
       rho.element_count() != rays || doppler.element_count() != rays ||

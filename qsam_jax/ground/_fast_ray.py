@@ -3,8 +3,8 @@
 `band_sum_partials` takes an element chunk's selected spheres (and their derivatives in the
 state) and the (psi, theta, rho, s) of every (observer, element) ray and returns what
 `_ray.received_band_sum_partials` returns for each ray: the band sum and its six partials, which
-the mapping's hand-written backward pass needs. XLA on CPU spent 360-900 ns a ray on those seven
-sums over the same 24 bands; the kernel (`_band_sum_kernel.cc`, next to this file) reads each
+the mapping's hand-written backward pass needs. XLA on CPU spent 270-900 ns a ray (by the
+load) on those seven sums over the same 24 bands; the kernel (`_band_sum_kernel.cc`, next to this file) reads each
 ray's cell corners once and sums all seven in one loop vectorised over the bands, with OpenMP
 threads over the rays. (The forward pass's single band sum, which XLA fuses well, stays XLA's:
 the same kernel for the value alone measured no faster.)
@@ -34,7 +34,7 @@ from jaxtyping import Array, Float
 
 from .. import _native
 from ..atmosphere import _weighting
-from ._ray import _A1000_FACTOR, _DB, BandSumPartials, Weighting, received_band_sum_partials
+from ._ray import _A1000_FACTOR, _DB, BandSumPartials, Weighting, pairs, received_band_sum_partials
 
 PARTIALS_KERNEL = _native.NativeKernel(
     pathlib.Path(__file__).with_name("_band_sum_kernel.cc"),
@@ -43,14 +43,6 @@ PARTIALS_KERNEL = _native.NativeKernel(
     "band-sum partials kernel",
 )
 _N_PARTIALS = 7  # value, d_rho, d_doppler, d_psi, d_theta, d_mu, d_alpha: the kernel's result rows
-
-
-def _pairs(fn, in_axes):
-    """`fn` over (observer, element) rays: `in_axes` per argument, "e" batched over elements (the
-    spheres), "p" over both, None shared."""
-    inner = tuple(0 if k is not None else None for k in in_axes)
-    outer = tuple(0 if k == "p" else None for k in in_axes)
-    return jax.vmap(jax.vmap(fn, in_axes=inner), in_axes=outer)
 
 
 def _constants(n_psi: int, psi0, dtype):
@@ -74,9 +66,14 @@ def _kernel(energy, d_state, psi0, theta_grid, psi, theta, rho, doppler, absorpt
 
 
 def _by_batch(fn, rays):
-    """`fn` of the ray arrays `rays` (n_obs, n_elem), or of each batch of (n_batches, n_obs, n_elem)
-    in turn (`lax.map`: the XLA path's band arrays stay one batch in size)."""
-    return fn(*rays) if rays[0].ndim == 2 else jax.lax.map(lambda xs: fn(*xs), rays)
+    """`fn` of the ray arrays `rays` (*n_batches, n_obs, n_elem), one (n_obs, n_elem) batch at a
+    time (`lax.map`: the XLA path's band arrays stay one batch in size)."""
+    shape = rays[0].shape
+    if len(shape) == 2:
+        return fn(*rays)
+    flat = tuple(jnp.reshape(r, (-1, *shape[-2:])) for r in rays)
+    out = jax.lax.map(lambda xs: fn(*xs), flat)
+    return jax.tree.map(lambda a: jnp.reshape(a, (*shape, *a.shape[3:])), out)
 
 
 def _uses_kernel(arrays) -> bool:
@@ -102,9 +99,10 @@ def band_sum_partials(
     batch), else by the XLA path (batch by batch). Not differentiable through the kernel (the
     mapping's backward pass only reads it)."""
     args = (energy, d_energy_d_state, psi0, theta_grid, psi, theta, rho, doppler, absorption_db_per_ft, weighting)
-    arrays = (energy, d_energy_d_state, theta_grid, psi, theta, rho, doppler, absorption_db_per_ft, weighting.factor)
+    arrays = (energy, d_energy_d_state, psi0, theta_grid, psi, theta, rho, doppler, absorption_db_per_ft,
+              weighting.factor, weighting.band_hz_sq)
     if not _uses_kernel(arrays):
-        at = _pairs(received_band_sum_partials, ("e", "e", None, None, "p", "p", "p", "p", None, None))
+        at = pairs(received_band_sum_partials, "eessppppss")
         return _by_batch(lambda *rays: at(*args[:4], *rays, *args[-2:]), (psi, theta, rho, doppler))
     value, d_rho, d_doppler, d_psi, d_theta, d_mu, d_alpha = _kernel(*args)
     return BandSumPartials(value=value, d_rho=d_rho, d_doppler=d_doppler, d_psi=d_psi, d_theta=d_theta,

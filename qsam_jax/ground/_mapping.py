@@ -46,7 +46,7 @@ from ._metrics import area_average_db, sound_exposure_level
 from ._observers import AbstractObservers
 from . import _fast_ray
 from ._adjoint import ray_cotangents, ray_geometry
-from ._ray import _DB, Weighting, band_weighting, received_band_sum
+from ._ray import _DB, Weighting, band_weighting, pairs, received_band_sum
 
 WEIGHTINGS = ("A", "Z")
 EXPOSURES = ("arrival-spread", "revolution")
@@ -229,21 +229,12 @@ class _Database(eqx.Module):
         return energy, d_state
 
 
-def _pairs(fn, kinds: str):
-    """`fn` over (observers, elements): `kinds` has a letter per argument, "o" for one that
-    varies with the observer, "e" with the element, "p" with both (observer, element), "s"
-    for one shared by all."""
-    inner = tuple(0 if k in "ep" else None for k in kinds)
-    outer = tuple(0 if k in "op" else None for k in kinds)
-    return jax.vmap(jax.vmap(fn, in_axes=inner), in_axes=outer)
-
-
 def _exposure_primal(histories: bool, points, chunks: _Sources, db: _Database, path: _Propagation):
     """The exposure sum_n 10^(SLA_n/10) Delta t_n (n_batches, observer_chunk) at the observer
     batches `points` (n_batches, observer_chunk, 3) of the element chunks `chunks` (leading axis:
     chunk), and with `histories` each ray's 10^(SLA_n/10) and t_obs (n_steps, n_batches,
     observer_chunk, element_chunk)."""
-    at = _pairs(_received, "oees")
+    at = pairs(_received, "oees")
 
     def step(total, chunk: _Sources):
         energy, _ = db.select(chunk)
@@ -285,8 +276,9 @@ def _exposure_bwd(histories, residuals, cotangents):
     selected again (with their derivatives in the state), every observer batch's rays are
     recomputed once (`ray_geometry`), the band sum's partials of all of them are summed over the
     bands with the value in one call (`_fast_ray.band_sum_partials`: the compiled kernel where
-    it runs), and each batch's cotangents follow (`ray_cotangents`; together `ray_vjp`); nothing
-    of size observers x elements is kept."""
+    it runs), and each batch's cotangents follow (`ray_cotangents`; together `ray_vjp`). Memory:
+    ~24 numbers a ray of one element chunk (every observer x `element_chunk`), nothing of size
+    observers x all elements."""
     (points, chunks, db, path), marks = residuals
     zero = lambda c, like: jnp.zeros_like(like) if isinstance(c, SymbolicZero) else c  # noqa: E731
     dose_ct = zero(cotangents[0], jnp.zeros(points.shape[:2], points.dtype))
@@ -304,8 +296,8 @@ def _exposure_bwd(histories, residuals, cotangents):
                        ("the drag coefficient", marks[2].drag_coefficient)):
         if mark is not None:
             raise NotImplementedError(f"differentiating the ground mapping with respect to {name} is not supported")
-    geometry_at = _pairs(ray_geometry, "oees")
-    cotangents_at = _pairs(ray_cotangents, "ppeeesppp")
+    geometry_at = pairs(ray_geometry, "oees")
+    cotangents_at = pairs(ray_cotangents, "ppeeesppp")
 
     def shared_zeros(**more):
         """Zero sums of the cotangents shared by every ray (the medium's; the band constants' and
@@ -315,7 +307,7 @@ def _exposure_bwd(histories, residuals, cotangents):
             zeros.update(absorption_db_per_ft=path.absorption_db_per_ft, weighting=path.weighting, **more)
         return jax.tree.map(jnp.zeros_like, zeros)
 
-    read = _pairs(
+    read = pairs(
         lambda energy, psi, theta, rho, doppler, coefficient, weighting: received_band_sum(
             energy, path.psi0, path.theta, psi, theta, rho, doppler, coefficient, weighting
         ),
@@ -592,8 +584,10 @@ def map_noise(
     spheres again and recomputes each ray once, with every partial derivative summed over the
     bands in the same pass (on the CPU by a compiled kernel, `_band_sum_kernel.cc`, built on
     first use as the sphere kernels are; the XLA path without a compiler or with
-    ``QSAM_JAX_NO_NATIVE=1``), so its memory does not grow with that product (under 1 GB peak
-    for the default plane and a 600-element approach with 24 bands). Forward mode (`jax.jvp`,
+    ``QSAM_JAX_NO_NATIVE=1``), so its memory does not grow with the number of elements: it
+    keeps ~24 numbers for each ray of one element chunk, 24 x n_obs x `element_chunk` x the
+    dtype's size (17 MB in float32 for the default plane; 0.6 GB peak for it and a 150-element
+    approach with 24 bands, float64). Forward mode (`jax.jvp`,
     `jax.jacfwd`) is not supported; second derivatives neither.
 
     **Semantics** (our reading where the seed is silent):

@@ -68,6 +68,15 @@ def band_weighting(weighting: str, band_hz, doppler: bool, dtype) -> Weighting:
     return Weighting(jnp.exp(a_weighting_db(band_hz).astype(dtype) / _DB), band_hz**2, doppler)
 
 
+def pairs(fn, kinds: str):
+    """`fn` over (observers, elements): `kinds` has a letter per argument, "o" for one that
+    varies with the observer, "e" with the element, "p" with both (observer, element), "s"
+    for one shared by all."""
+    inner = tuple(0 if k in "ep" else None for k in kinds)
+    outer = tuple(0 if k in "op" else None for k in kinds)
+    return jax.vmap(jax.vmap(fn, in_axes=inner), in_axes=outer)
+
+
 def received_band_sum(
     energy: Float[Array, "n_psi n_theta n_band"],
     psi0: Float[Array, ""],

@@ -21,6 +21,10 @@
 #include <limits>
 #include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "xla/ffi/api/ffi.h"
 
 namespace ffi = xla::ffi;
@@ -251,13 +255,20 @@ void pressure_at_observers(int64_t n_obs, int64_t n_src, int64_t n_tau, int64_t 
       force_mach[s * n_tau + k] = fx[k] * mx[k] + fy[k] * my[k] + fz[k] * mz[k];
     }
   }
+#ifdef _OPENMP
+  const int64_t threads = omp_get_max_threads();
+#else
+  const int64_t threads = 1;
+#endif
+  // Smaller blocks where there are few observers, so that every thread gets some.
+  const int64_t block_size = std::clamp<int64_t>(n_obs / threads, 1, kBlock);
 #pragma omp parallel
   {
     Scratch<T> w(n_tau);
     Observer<T> block[kBlock];
 #pragma omp for schedule(dynamic, 1)
-    for (int64_t o0 = 0; o0 < n_obs; o0 += kBlock) {
-      const int64_t nb = std::min(kBlock, n_obs - o0);
+    for (int64_t o0 = 0; o0 < n_obs; o0 += block_size) {
+      const int64_t nb = std::min(block_size, n_obs - o0);
       for (int64_t b = 0; b < nb; ++b)
         block[b] = observer_setup<T>(o0 + b, n_tau, n_t, observers, reference, params, residual,
                                      w.fraction0.data() + b * n_tau, w.base.data() + b * n_tau,

@@ -29,7 +29,7 @@ library. Their `checksum` attribute is a sha256 over every array as canonical fl
 little-endian bytes and the metadata (`qsam_jax.spheres._checksum`), checked by `load`.
 """
 
-from ._build import BuildStatus, build, build_status, default_sphere_fn
+from ._build import BuildStatus, PrecisionMismatchError, build, build_status, default_sphere_fn
 from ._parts import BuildLockedError
 from ._database import GRID_AXES, SCHEMA_VERSION, SphereDatabase, load
 from ._power import average_power_db, cell_area_weights
@@ -45,6 +45,7 @@ __all__ = [
     "SCHEMA_VERSION",
     "BuildLockedError",
     "BuildStatus",
+    "PrecisionMismatchError",
     "SphereDatabase",
     "average_power_db",
     "build",

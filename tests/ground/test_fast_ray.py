@@ -39,7 +39,7 @@ def rays(dtype, shifted: bool, seed=0):
 
 def xla_partials(*args):
     """The XLA path: `received_band_sum_partials` of each ray."""
-    at = _fast_ray._pairs(_ray.received_band_sum_partials, ("e", "e", None, None, "p", "p", "p", "p", None, None))
+    at = _ray.pairs(_ray.received_band_sum_partials, "eessppppss")
     return at(*args)
 
 
@@ -120,10 +120,29 @@ def test_the_mapping_gradient_is_the_xla_paths(monkeypatch):
         sel_av = lambda t: qs.ground.map_noise(db, t, PLANE, n_time=None, element_chunk=8).sel_av_db  # noqa: E731
         return eqx.filter_jit(eqx.filter_value_and_grad(sel_av))(traj)
 
+    used, uses = [], _fast_ray._uses_kernel
+    monkeypatch.setattr(_fast_ray, "_uses_kernel", lambda arrays: used.append(uses(arrays)) or used[-1])
     value, ours = gradient()
     monkeypatch.setattr(_fast_ray.PARTIALS_KERNEL, "runs", lambda dtype: False)
+    jax.clear_caches()  # the mapping's compiled function would otherwise reuse the kernel's trace
     theirs_value, theirs = gradient()
+    assert used == [True, False]  # traced once with the kernel, once without
     assert float(value) == float(theirs_value)  # the forward pass does not use the kernel
     for name in ("x_ft", "z_ft", "gamma", "alpha_tpp", "mu", "duration_s", "groundspeed_ft_s", "wind_ft_s"):
         a, b = np.asarray(getattr(ours, name)), np.asarray(getattr(theirs, name))
         np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-12 * np.max(np.abs(b)), err_msg=name)
+
+
+def test_on_another_backend_the_xla_path_is_used(monkeypatch):
+    """The FFI targets exist for the CPU only: with a GPU as JAX's default backend the kernel is
+    not called (lowering it there would fail), the XLA path is."""
+
+    def refuse(*_):
+        raise AssertionError("the CPU kernel was called on a GPU backend")
+
+    monkeypatch.setattr(_fast_ray, "_kernel", refuse)
+    monkeypatch.setattr(_fast_ray.jax, "default_backend", lambda: "gpu")
+    args = rays(jnp.float64, True)
+    ours, theirs = _fast_ray.band_sum_partials(*args), xla_partials(*args)
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(ours, name), getattr(theirs, name))

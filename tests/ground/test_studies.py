@@ -168,10 +168,10 @@ def test_sweeps_in_two_threads_each_advance_their_own_progress_bar(db, ah1, monk
         start.wait()
         ground.sel_av_map(db, ah1, mu, gamma_deg=-6.0, obs=PLANE, progress=True)
 
-    threads = [threading.Thread(target=sweep, args=(np.full(n, _mu_of(ah1, 73.0)),)) for n in (1, 3)]
+    threads = [threading.Thread(target=sweep, args=(np.full(n, _mu_of(ah1, 73.0)),)) for n in (2, 2)]
     for thread in threads:
         thread.start()
     for thread in threads:
         thread.join()
-    assert sorted((bar.total, bar.n) for bar in bars) == [(1, 1), (3, 3)]
+    assert [(bar.total, bar.n) for bar in bars] == [(2, 2), (2, 2)]  # mixed up: (2, 0) and (2, 4)
     assert not _studies._BARS

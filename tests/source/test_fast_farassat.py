@@ -128,9 +128,9 @@ def assert_same_pressure(ours, theirs, rtol):
 
 
 @native
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_random_moving_dipoles_match_the_xla_path_in_float64(seed):
-    args, n_t = random_dipoles(seed)
+@pytest.mark.parametrize("seed, n_obs", [(0, 6), (1, 6), (2, 21)])  # 21: several blocks and a remainder
+def test_random_moving_dipoles_match_the_xla_path_in_float64(seed, n_obs):
+    args, n_t = random_dipoles(seed, n_obs=n_obs)
     ours = _fast_farassat.pressure_at_observers(*args, n_t=n_t)
     theirs = _pressure_at_observers(*args, n_t=n_t)
     assert_same_pressure(ours, theirs, rtol=1e-12)

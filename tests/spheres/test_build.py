@@ -19,8 +19,7 @@ import numpy as np
 import pytest
 
 import qsam_jax as qs
-from qsam_jax.spheres import BuildLockedError, build, build_status, load
-from qsam_jax.spheres._build import PrecisionMismatchError
+from qsam_jax.spheres import BuildLockedError, PrecisionMismatchError, build, build_status, load
 from qsam_jax.spheres._parts import locked
 
 MU = [0.10, 0.15, 0.20]
