@@ -155,7 +155,7 @@ def main(x64: bool = False):
     start = time.perf_counter()
     xla_fn()
     compile_s = time.perf_counter() - start
-    rows.append(("  the same, XLA band sums (QSAM_JAX_NO_NATIVE=1)", compile_s, *median(xla_fn, 3), peak_gb()))
+    rows.append(("  d/d every control point, XLA band sums (NO_NATIVE)", compile_s, *median(xla_fn, 3), peak_gb()))
     if previous is None:
         del os.environ["QSAM_JAX_NO_NATIVE"]
     else:
