@@ -9,9 +9,9 @@ flags, the compiler's version, the JAX version (its FFI headers) and the CPU (ma
 and instruction-set flags: a ``-march=native`` library must not run on another CPU). The library
 is written under a temporary name and renamed, so concurrent builds (spawned build workers)
 never load a half-written file. A compiler that refuses -fopenmp gets a second, single-threaded
-build (``-fopenmp-simd``: the parallel pragmas are ignored, the simd ones kept), with a warning. If the compiler is missing or fails, one
-warning names the reason and the caller's XLA path is used; ``QSAM_JAX_NO_NATIVE=1`` asks for
-the XLA path. The FFI targets are registered for the CPU only, so `NativeKernel.runs` is False
+build (``-fopenmp-simd``: the parallel pragmas are ignored, the simd ones kept), with a warning.
+If the compiler is missing or fails, one warning names the reason and the caller's XLA path is
+used; ``QSAM_JAX_NO_NATIVE=1`` asks for the XLA path. The FFI targets are registered for the CPU only, so `NativeKernel.runs` is False
 on another default backend.
 
 The kernels are compiled without -ffast-math and with -ffp-contract=off (no fused multiply-adds

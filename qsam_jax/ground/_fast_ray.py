@@ -4,9 +4,9 @@
 state) and the (psi, theta, rho, s) of every (observer, element) ray and returns what
 `_ray.received_band_sum_partials` returns for each ray: the band sum and its six partials, which
 the mapping's hand-written backward pass needs. XLA on CPU spent 270-900 ns a ray (by the
-load) on those seven sums over the same 24 bands; the kernel (`_band_sum_kernel.cc`, next to this file) reads each
-ray's cell corners once and sums all seven in one loop vectorised over the bands, with OpenMP
-threads over the rays. (The forward pass's single band sum, which XLA fuses well, stays XLA's:
+load) on those seven sums over the same 24 bands; the kernel (`_band_sum_kernel.cc`, next to
+this file) reads each ray's cell corners once and sums all seven in one loop vectorised over the
+bands, with OpenMP threads over the rays. (The forward pass's single band sum, which XLA fuses well, stays XLA's:
 the same kernel for the value alone measured no faster.)
 
 Exactness: the cell (`_sphere_lookup._cell`), the bilinear readings, the gains and the
