@@ -152,7 +152,12 @@ def test_gradient_memory_is_bounded_by_chunking():
             )
             return qs.ground.map_noise(db, moved, qs.ground.ObserverPlane(), n_time=None).sel_av_db
         grad = jax.jit(jax.grad(sel_av))(jax.numpy.zeros(2))
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+        # This process's own peak: VmHWM (Linux). ru_maxrss is not: exec keeps the parent's
+        # (pytest's) peak in it, which made this test read the suite's memory, not the mapping's.
+        try:
+            peak = next(int(l.split()[1]) for l in open("/proc/self/status") if l.startswith("VmHWM")) / 2**20
+        except OSError:
+            peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
         report = {"elements": traj.n_control_points, "bands": int(bands.size), "grad": grad.tolist(), "peak_gb": peak}
         print(json.dumps(report))
         """
@@ -160,4 +165,4 @@ def test_gradient_memory_is_bounded_by_chunking():
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, cwd=".")
     report = json.loads(out.stdout.strip().splitlines()[-1])
     assert report["elements"] >= 140 and report["bands"] == 24 and np.all(np.isfinite(report["grad"]))
-    assert report["peak_gb"] < 2.0  # the issue's bound; measured 0.6-1.5 GB depending on the run
+    assert report["peak_gb"] < 2.0  # the issue's bound; measured 0.6 GB (float64, the band-sum kernel)
