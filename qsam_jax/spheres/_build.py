@@ -228,9 +228,9 @@ def _rotor_grid(name: str, values) -> np.ndarray | float | None:
 def _finished(path: pathlib.Path, manifest: dict) -> SphereDatabase:
     existing = load(path)
     if not _is_same_build(existing, manifest):
-        x64 = json.loads(manifest["model_json"])["float64"]
-        if _is_same_build(existing, _with_precision(manifest, not x64)):
-            raise PrecisionMismatchError(f"{path} already holds this sphere database", not x64)
+        other, other_x64 = _in_other_precision(manifest)
+        if _is_same_build(existing, other):
+            raise PrecisionMismatchError(f"{path} already holds this sphere database", other_x64)
         raise ValueError(f"{path} already holds a different sphere database; remove it or build to another path")
     return existing
 
@@ -362,14 +362,16 @@ def _check_precision(folder: pathlib.Path, manifest: dict) -> None:
     """Refuse to resume, in the other float precision, a build that is otherwise this one."""
     if not (folder / _parts.MANIFEST).is_file():
         return
-    x64 = json.loads(manifest["model_json"])["float64"]
-    if _parts.read_manifest(folder) == _with_precision(manifest, not x64):
-        raise PrecisionMismatchError(f"{folder} holds an unfinished build of this database", not x64)
+    other, other_x64 = _in_other_precision(manifest)
+    if _parts.read_manifest(folder) == other:
+        raise PrecisionMismatchError(f"{folder} holds an unfinished build of this database", other_x64)
 
 
-def _with_precision(manifest: dict, x64: bool) -> dict:
-    """`manifest` with its model's float precision set to float64 (`x64`) or float32."""
-    return {**manifest, "model_json": model_to_json({**json.loads(manifest["model_json"]), "float64": x64})}
+def _in_other_precision(manifest: dict) -> tuple[dict, bool]:
+    """`manifest` with its model's float precision flipped, and that precision (True: float64)."""
+    model = json.loads(manifest["model_json"])
+    other_x64 = not model["float64"]
+    return {**manifest, "model_json": model_to_json({**model, "float64": other_x64})}, other_x64
 
 
 def _precision(x64: bool) -> str:
