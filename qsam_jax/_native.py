@@ -67,13 +67,16 @@ def _cpu_identity() -> str:
     return "|".join([platform.machine(), platform.processor(), fields.get("model name", ""), fields.get("flags", "")])
 
 
-def _library_path(compiler: list[str], source: pathlib.Path, flags: Sequence[str]) -> pathlib.Path:
-    """Where `source`'s library built by `compiler` at `flags` is cached."""
-    from .spheres._small import cache_dir  # not at import: spheres imports source, which imports this
-
-    version = subprocess.run(
+def _compiler_version(compiler: list[str]) -> str:
+    return subprocess.run(
         [*compiler, "--version"], capture_output=True, text=True, check=True, timeout=COMPILE_TIMEOUT_S
     ).stdout
+
+
+def _library_path(version: str, source: pathlib.Path, flags: Sequence[str]) -> pathlib.Path:
+    """Where `source`'s library built at `flags` by the compiler that reports `version` is cached."""
+    from .spheres._small import cache_dir  # not at import: spheres imports source, which imports this
+
     digest = hashlib.sha256()
     for part in (source.read_bytes(), " ".join(flags).encode(), version.encode(), jax.__version__.encode(),
                  _cpu_identity().encode()):
@@ -106,7 +109,8 @@ SERIAL_FLAGS = tuple("-fopenmp-simd" if f == "-fopenmp" else f for f in FLAGS)  
 def _built_library(compiler: list[str], source: pathlib.Path) -> pathlib.Path:
     """The cached library of `source`, built if missing: with OpenMP, else, where the compiler
     says it has no OpenMP (Apple's clang), single-threaded, with a warning each time it loads."""
-    threaded, serial = (_library_path(compiler, source, flags) for flags in (FLAGS, SERIAL_FLAGS))
+    version = _compiler_version(compiler)  # once for both names
+    threaded, serial = (_library_path(version, source, flags) for flags in (FLAGS, SERIAL_FLAGS))
     if not threaded.exists() and not serial.exists():
         try:
             _build(compiler, threaded, source, FLAGS)

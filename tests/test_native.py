@@ -39,16 +39,17 @@ def test_a_built_library_is_reused_not_recompiled(monkeypatch):
 
 
 @needs_kernel
-def test_the_library_name_depends_on_the_source_the_cpu_and_the_flags(monkeypatch, tmp_path):
-    compiler = _native._compiler()
-    here = _native._library_path(compiler, KERNEL.source, _native.FLAGS)
-    other_flags = _native._library_path(compiler, KERNEL.source, (*_native.FLAGS, "-DANOTHER"))
+def test_the_library_name_depends_on_the_source_the_compiler_the_cpu_and_the_flags(monkeypatch, tmp_path):
+    version = _native._compiler_version(_native._compiler())
+    here = _native._library_path(version, KERNEL.source, _native.FLAGS)
+    other_flags = _native._library_path(version, KERNEL.source, (*_native.FLAGS, "-DANOTHER"))
     edited = tmp_path / KERNEL.source.name
     edited.write_bytes(KERNEL.source.read_bytes() + b"\n// edited\n")
-    other_source = _native._library_path(compiler, edited, _native.FLAGS)
+    other_source = _native._library_path(version, edited, _native.FLAGS)
     monkeypatch.setattr(_native, "_cpu_identity", lambda: "another CPU")
-    other_cpu = _native._library_path(compiler, KERNEL.source, _native.FLAGS)
-    assert len({here, other_flags, other_source, other_cpu}) == 4
+    other_cpu = _native._library_path(version, KERNEL.source, _native.FLAGS)
+    other_compiler = _native._library_path(version + "another release", KERNEL.source, _native.FLAGS)
+    assert len({here, other_flags, other_source, other_cpu, other_compiler}) == 5
     assert here.parent == cache_dir() / "native" and here.name.startswith("farassat_kernel_")
 
 
