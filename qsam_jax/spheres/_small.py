@@ -30,20 +30,22 @@ SMALL_AIRCRAFT = "AH-1"
 # flown by strategy 2 in 20 kt winds (section 5.3.4: 113 kt airspeed in the headwind, mu 0.255;
 # 33 kt at the end in the tailwind, mu 0.075 and alpha_TPP +12.2 deg); the SEL_av sweep of
 # Fig. 5.16 reaches alpha_TPP +13.5 deg at mu = 0.10 and R/S ~ 1100 ft/min.
-SMALL_MU = np.linspace(0.06, 0.26, 11)
-SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 13.5, 13)
+# The grid is fine enough that the ground trends no longer depend on it: our P_av has features
+# about 1 deg wide in alpha_TPP (the interactions' peaks; at mu 0.12 two, at 6.0 and 7.5 deg), and
+# its ridge moves by up to 1.5 deg of alpha_TPP per 0.01 of mu at low speed, so linear
+# interpolation in energy smooths it unless both steps are small. On the earlier 0.02 x 1.5 deg
+# grid (143 spheres) the trend approaches' SEL_av were up to 3.8 dB off; at this 0.01 x 0.25 deg
+# (1533 spheres) halving the mu step moves them by at most 0.65 dB (the -6 deg tailwind of
+# strategy 1) and halving the alpha_TPP step by at most 0.2 dB (tests/ground/test_seed_trends.py).
+SMALL_MU = np.linspace(0.06, 0.26, 21)
+SMALL_ALPHA_TPP_DEG = np.linspace(-4.5, 13.5, 73)
 # Coarser than the seed's source model (BVISourceModel defaults) where that costs little: a
 # 10 deg sphere grid, 1 deg azimuth steps and bands to 2.5 kHz, which hold the A-weighted BVI
 # energy (its peak bands are 0.5-2 kHz for the AH-1). The wake step and span stations are the
-# model's converged 2.5 deg and 64 (tests/source/test_convergence.py): with the compiled kernels
-# the 143 spheres build in about a minute on two cores (51 s with compilation, against 30 s at
-# the earlier unconverged 5 deg / 32, in one run at load 5.5); the ground trends moved by at
-# most 0.6 dB between the two (tests/ground/test_seed_trends.py). The (mu, alpha_TPP) grid, not
-# the model, limits this database: its 1.5 deg alpha_TPP step does not resolve the ~2 deg wide
-# P_av peak (at mu 0.165 spheres computed at the state give 106.5 dB at alpha_TPP 3.75-4 deg,
-# the interpolation 103.8), and on a 0.01 x 0.5 deg grid (777 spheres, 5.2 min with two
-# workers) the mapped SEL_av of the trend approaches moves by up to 3.8 dB and two of the
-# seed's trends fail (the module docstring of tests/ground/test_seed_trends.py).
+# model's converged 2.5 deg and 64 (tests/source/test_convergence.py). With the compiled kernels
+# the 1533 spheres build in under three minutes with two worker processes on two cores (165 s,
+# compilation included; about 4 minutes in one process), on the XLA path in about 40 minutes
+# (1.5 s a sphere).
 SMALL_MODEL = {
     "wake_step_deg": 2.5,
     "span_stations": 64,
@@ -98,7 +100,7 @@ def small_database(
     folder: str | os.PathLike[str] | None = None, *, workers: int = 1, progress: bool = True
 ) -> SphereDatabase:
     """The small AH-1 database (`SMALL_MU` x `SMALL_ALPHA_TPP_DEG`, source model `SMALL_MODEL`),
-    built on first use (about a minute on two cores; `workers` local processes) and loaded after, in
+    built on first use (about three minutes on two cores; `workers` local processes) and loaded after, in
     the caller's float precision."""
     path = small_database_path(folder)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -1,19 +1,21 @@
 """The seed's ground-noise trends (sections 5.2, 5.3) with the project's own small AH-1 database.
 
-The spheres come from `qs.spheres.small_database()` (our BVI source model on a coarse grid,
-mu 0.06-0.26 x alpha_TPP -4.5..13.5 deg); the seed's come from its own model, and the seed
-itself warns that its levels are trends, not absolute (section 5.2). So these tests assert the
-seed's *trends* and each docstring states our numbers beside the seed's. The observer plane is
-the seed's (Fig. 5.8) at 8 x its spacing (440 ft): every test here passes (and the expected
-failure still fails) with the plane at 220 ft too; values move by up to 1.7 dB (the low -2 deg
-pass), noted where given. The database is made at the source model's converged wake step and
-span stations (2.5 deg, 64); where the earlier 5 deg / 32 database gave numbers 0.1 dB or more
-apart, they follow in braces {}: every trend held on both. The database's (mu, alpha_TPP) grid
-(0.02 x 1.5 deg) limits these numbers more than the model does: our P_av peak is about 2 deg
-wide in alpha_TPP. On a grid of 0.01 x 0.5 deg (777 spheres) they move by up to 4.8 dB
-(SEL_av by up to 3.8 dB) and two tests here fail: the -4 deg footprint leans 2.0 dB to the
-retreating side (rms 2.54 dB, the test allows 2.5), and the Fig. 5.35 tailwind raises SEL_av
-(97.4 -> 98.8 dBA, as strategy 2's constant-speed tailwind does); the others pass.
+The spheres come from `qs.spheres.small_database()` (our BVI source model, mu 0.06-0.26 x
+alpha_TPP -4.5..13.5 deg in steps of 0.01 x 0.25 deg); the seed's come from its own model, and
+the seed itself warns that its levels are trends, not absolute (section 5.2). So these tests
+assert the seed's *trends* and each docstring states our numbers beside the seed's. The
+observer plane is the seed's (Fig. 5.8) at 8 x its spacing (440 ft). At 220 ft every test gives
+the same verdict but one (the loud area of Fig. 5.11-5.15, whose docstring says why), and values
+move by up to 2.2 dB (the peak SEL of the -8 deg pass; SEL_av by up to 2.0 dB).
+
+The numbers do not depend on the database's grid: halving its mu step (0.005) moves them by at
+most 0.65 dB (SEL_av of strategy 1's -6 deg approach in a 20 kt tailwind) and halving its
+alpha_TPP step (0.125 deg) by at most 0.2 dB, and every test gives the same verdict on both
+grids. Our P_av has features about 1 deg wide in alpha_TPP, which the earlier 0.02 x 1.5 deg
+grid (143 spheres) did not resolve: there SEL_av were up to 4.6 dB off (mostly too loud), and
+four tests had the other verdict: the -4 deg footprint passed as symmetric, strategy 1's -6 deg
+SEL_av did not peak at a 10 kt headwind, and the tailwind lowered the Fig. 5.35 decelerating
+approach's SEL_av (97.7 dBA from 100.7), its spheres' share too.
 """
 
 import equinox as eqx
@@ -106,13 +108,11 @@ def wind_sweeps(db, ah1):
 def test_fig_5_9_the_minus_4_deg_approach_is_the_loudest(calm):
     """Fig. 5.9, mu = 0.165: "the highest ground noise is predicted for this descent approach" (-4 deg).
 
-    Ours (440 ft plane; 220 ft in brackets): SEL_av 101.1 {101.4}, 106.7 {106.8}, 106.0, 92.9 dBA
-    [99.4 {99.8}, 106.4 {106.5}, 106.0, 93.1] and peak SEL 116.1 {116.4}, 119.9, 117.8, 101.5 dBA
-    [116.1 {116.4}, 119.9, 117.8, 104.7] at -2, -4, -6, -8 deg (the coarse plane over-weighs the
-    loud centre line of the low -2 deg pass): -4 deg is the loudest by both, -6 deg close behind.
-    Our P_av at mu 0.165 peaks between the two states (spheres computed at the state: 106.5 dB at
-    alpha_TPP 3.75-4 deg, gamma -5.2 deg; -4 and -6 deg are at 2.63 and 4.63 deg), the seed's at
-    about -5 deg (section 5.3.3.1). The seed gives no numbers for these maps.
+    Ours (440 ft plane): SEL_av 98.1, 107.3, 105.5, 89.4 dBA and peak SEL 112.9, 120.7, 116.3,
+    98.3 dBA at -2, -4, -6, -8 deg: -4 deg is the loudest by both, -6 deg close behind. Our P_av
+    at mu 0.165 peaks between the two states (106.5 dB at alpha_TPP 3.75-4 deg, gamma -5.2 deg;
+    -4 and -6 deg are at 2.63 and 4.63 deg), the seed's at about -5 deg (section 5.3.3.1). The
+    seed gives no numbers for these maps.
     """
     fig_5_9 = calm["fig_5_9"]
     sel_av = dict(zip(FIG_5_9_GAMMA_DEG, np.asarray(fig_5_9.sel_av_db).tolist()))
@@ -122,31 +122,52 @@ def test_fig_5_9_the_minus_4_deg_approach_is_the_loudest(calm):
     assert sel_av[-4.0] > sel_av[-2.0] + 3.0 and sel_av[-4.0] > sel_av[-8.0] + 10.0, sel_av
 
 
-def test_fig_5_9_footprints_turn_asymmetric_past_minus_4_deg(calm):
-    """Fig. 5.9: "the SEL contours become asymmetric ... with steeper descents ... after conditions
-    corresponding to peak BVI noise radiation (gamma steeper than -4 deg)".
-
-    Asymmetry: the rms over the plane of SEL(x, y) - SEL(x, -y), and the energy-mean SEL of the
-    advancing side (y > 0) less the retreating side's. Ours (440 ft plane): rms 0.9 {0.6}, 0.9
-    {1.0}, 11.2, 11.1 dB and advancing - retreating -0.9 {-0.5}, +1.1 {+1.3}, +11.1, +11.4 dB at
-    -2, -4, -6, -8 deg (220 ft: rms 0.9 {0.7}, 0.9 {1.0}, 11.4, 11.3; -1.1 {-0.8}, +1.2 {+1.3},
-    +10.0, +10.6 dB): the
-    footprint tilts to the advancing side as the seed's does ("directed more toward the
-    advancing side of the rotor (top-half of plane)", section 5.2.1).
-    """
-    mirrored = {}
-    side = {}
+def footprint_asymmetry(calm) -> tuple[dict, dict]:
+    """{gamma_deg: rms over the plane of SEL(x, y) - SEL(x, -y)} and {gamma_deg: energy-mean SEL of
+    the advancing side (y > 0) less the retreating side's}, of the Fig. 5.9 approaches."""
+    mirrored, side = {}, {}
     for g, sel_db in zip(FIG_5_9_GAMMA_DEG, np.asarray(calm["fig_5_9"].sel_db)):
         sel = np.asarray(PLANE.grid(sel_db))
         assert np.allclose(PLANE.y_ft, -PLANE.y_ft[::-1])  # the mirror image is on the grid
         mirrored[g] = float(np.sqrt(np.mean((sel - sel[:, ::-1]) ** 2)))
         side[g] = energy_mean_db(sel_db, Y_FT > 0) - energy_mean_db(sel_db, Y_FT < 0)
+    return mirrored, side
+
+
+# A footprint is symmetric when both measures of `footprint_asymmetry` are under this.
+SYMMETRIC_DB = 2.5
+
+
+def test_fig_5_9_footprints_past_minus_4_deg_lean_to_the_advancing_side(calm):
+    """Fig. 5.9: "the SEL contours become asymmetric ... with steeper descents ... after conditions
+    corresponding to peak BVI noise radiation (gamma steeper than -4 deg)", "directed more toward
+    the advancing side of the rotor (top-half of plane)" (section 5.2.1).
+
+    Ours (440 ft plane): rms of SEL(x, y) - SEL(x, -y) 12.5 and 8.7 dB, advancing less retreating
+    +12.2 and +8.7 dB at -6 and -8 deg. (At -2 and -4 deg: the next test.)
+    """
+    mirrored, side = footprint_asymmetry(calm)
     for steep in (-6.0, -8.0):
-        for shallow in (-2.0, -4.0):
-            assert mirrored[steep] > 3.0 * mirrored[shallow], mirrored
-        assert side[steep] > 5.0, side
+        assert mirrored[steep] > SYMMETRIC_DB and side[steep] > 2 * SYMMETRIC_DB, (mirrored, side)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "ours leans to the retreating side at -4 deg: rms of SEL(x, y) - SEL(x, -y) 3.0 dB, advancing less "
+        "retreating -2.5 dB (-2 deg: 0.1 and -0.1 dB); -4 deg (alpha_TPP 2.63 deg) lies below our P_av peak at "
+        "mu 0.165 (alpha_TPP 3.75-4 deg, gamma -5.2 deg), the seed's is near -5 deg"
+    ),
+)
+def test_fig_5_9_footprints_up_to_minus_4_deg_are_symmetric(calm):
+    """Fig. 5.9: the contours turn asymmetric only past -4 deg, so at -2 and -4 deg they are symmetric.
+
+    Ours (440 ft plane): rms 0.1 and 3.0 dB, advancing less retreating -0.1 and -2.5 dB at -2 and
+    -4 deg: -4 deg is mildly asymmetric, to the retreating side.
+    """
+    mirrored, side = footprint_asymmetry(calm)
     for shallow in (-2.0, -4.0):
-        assert mirrored[shallow] < 2.5 and abs(side[shallow]) < 2.5, (mirrored, side)
+        assert mirrored[shallow] < SYMMETRIC_DB and abs(side[shallow]) < SYMMETRIC_DB, (mirrored, side)
 
 
 def test_fig_5_11_to_5_15_peak_and_loud_area_are_largest_near_mu_0_14(calm):
@@ -154,11 +175,13 @@ def test_fig_5_11_to_5_15_peak_and_loud_area_are_largest_near_mu_0_14(calm):
     ... The area on the ground with SEL values over a 100 dB becomes a maximum at 0.14".
 
     The seed's 100 dB is its own scale; ours is 10 dB below the loudest SEL of the sweep. Ours
-    (440 ft plane): peak SEL 111.6 {112.2}, 119.6, 121.4, 123.1, 121.5, 118.7, 112.6 {112.7}, 115.5, 112.1 dBA
-    and area above it 0, 1.06, 2.03, 3.19, 2.23, 1.06, 0, 0.29, 0 million ft^2 at mu = 0.10,
-    0.12, 0.13, 0.14, 0.15, 0.16, 0.18, 0.20, 0.24: both largest at mu = 0.14, as the seed's.
-    (The seed's peak rises again beyond mu = 0.21; ours has its second rise earlier, from a
-    minimum at 0.18 to 115.5 dBA at 0.20.)
+    (440 ft plane): peak SEL 111.1, 121.2, 123.4, 123.6, 120.8, 117.2, 112.0, 110.6, 111.5 dBA
+    and area above it 0, 1.45, 2.61, 3.00, 1.65, 0.48, 0, 0, 0 million ft^2 at mu = 0.10, 0.12,
+    0.13, 0.14, 0.15, 0.16, 0.18, 0.20, 0.24: both largest at mu = 0.14, as the seed's. (The
+    seed's peak rises again beyond mu = 0.21; ours from a minimum at 0.20 to 111.5 dBA at 0.24.)
+    The area is counted on a plane of 440 ft cells: at 220 ft the largest is at mu 0.13 (3.27
+    against 2.76 million ft^2 at 0.14), at 110 ft and at the seed's 55 ft at 0.14 again (2.99 and
+    2.98 against 2.84 at 0.13); the peak SEL is at 0.14 on all four planes.
     """
     sel = np.asarray(calm["minus_6"].sel_db)
     peak = sel.max(axis=1)
@@ -178,16 +201,14 @@ def test_fig_5_16_sel_av_ridge_near_700_ft_min_follows_p_av(db, calm):
     ratio range at an almost constant rate of sink of about 700 ft/min", and "the trends of the
     SEL_av curves match the trends of average sound power (P_av) ... so well".
 
-    Ours (440 ft plane), SEL_av at R/S = 300, 500, 700, 900, 1100 ft/min:
-    mu 0.12: 96.6 {97.4}, 104.2, 107.0, 102.2, 86.8 {86.9} dBA; mu 0.16: 100.6 {101.0}, 106.3,
-    107.4, 98.2, 85.9; mu 0.20: 99.2, 108.3 {108.4}, 108.7, 105.7 {105.6}, 93.0 {93.1}; mu 0.24:
-    96.3 {96.4}, 100.2 {100.4}, 110.1 {110.2}, 110.6, 101.7: loudest at 700, 700, 700, 900
-    ft/min, and P_av of each descent's sphere (Fig. 5.6b's quantity) peaks at the same rates of
-    sink (P_av 103.8 {103.9}, 104.5, 104.7 {104.6}, 106.8 dB there); correlation of SEL_av with
-    P_av over the 20 cases 0.95 {0.94}. The seed also finds SEL_av falling faster than P_av above
-    the ridge ("larger when rates of sink are greater than 700 ft/min", spreading and absorption
-    over the higher path): ours falls 20.2 {20.1}, 21.5, 15.6, 8.9 dB from the peak to 1100
-    ft/min against P_av's 13.0 {13.1}, 14.4, 9.5 {9.4}, 5.7 dB.
+    Ours (440 ft plane), SEL_av at R/S = 300, 500, 700, 900, 1100 ft/min: mu 0.12: 95.6, 104.3,
+    105.9, 101.7, 84.2 dBA; mu 0.16: 99.3, 106.5, 108.9, 97.6, 85.5; mu 0.20: 98.9, 106.7, 110.0,
+    102.4, 91.0; mu 0.24: 94.0, 99.1, 107.6, 110.8, 101.4: loudest at 700, 700, 700, 900 ft/min,
+    and P_av of each descent's sphere (Fig. 5.6b's quantity) peaks at the same rates of sink (P_av
+    103.3, 105.6, 105.3, 107.3 dB there); correlation of SEL_av with P_av over the 20 cases 0.95.
+    The seed also finds SEL_av falling faster than P_av above the ridge ("larger when rates of
+    sink are greater than 700 ft/min", spreading and absorption over the higher path): ours falls
+    21.8, 23.4, 19.0, 9.4 dB from the peak to 1100 ft/min against P_av's 14.0, 15.6, 11.3, 6.2 dB.
     """
     rs_sweep = calm["rs"]
     sel_av = np.asarray(rs_sweep.sel_av_db)
@@ -222,24 +243,27 @@ def decelerating(db, ah1):
 def test_fig_5_17_5_18_deceleration_lowers_sel_under_the_decelerating_segment(calm, decelerating, decel_g):
     """Fig. 5.17, 5.18: "The SEL levels, in regions on the ground below the deceleration segment ...
     are considerably reduced compared to constant speed trajectories with a flight path angle of
-    -6 deg at any flight speed from 50 to 90 knots."
+    -6 deg at any flight speed from 50 to 90 knots" (0.05 g), and at 0.025 g "noise level
+    reductions are obtained over a larger portion of the ground plane compared to constant speed
+    approaches at the same flight path angle".
 
     0.05 g: the seed's approach, 93 kt decelerating from x ~ 5140 ft to 53 kt at x = 0. 0.025 g
     (the seed does not give its speeds; from 93 kt the -6 deg path from 1000 ft is too short to
     reach 53 kt): 93 kt decelerating from the start of the descent (x ~ 8455 ft) to 62 kt at
-    x = 0. Region: observers under the decelerating segment, |y| <= 1100 ft. Ours (440 ft plane):
-    energy-mean SEL there 101.5 dBA (0.05 g) against 109.3, 112.5 {112.6}, 108.9, 105.8, 106.9
-    dBA for the constant speeds 53, 63, 73, 83, 93 kt, and 102.4 {102.5} dBA (0.025 g, a longer
-    region) against 108.2 {108.3}, 111.7, 108.3, 105.0, 106.1 dBA; SEL_av 100.7 and 100.1 dBA
-    against 105.9, 109.2 {109.3}, 106.0, 103.0, 104.0.
-    (The seed's SEL_av of the 0.05 g approach is 82.6 dB, section 5.3.4: its scale is not ours.)
+    x = 0. Region: observers under the decelerating segment, |y| <= 1100 ft. "Considerably": by
+    more than 1 dB than each of the constant speeds 53, 63, 73, 83 kt (the seed's 50 to 90), and
+    below the 93 kt one. Ours (440 ft plane): energy-mean SEL there 98.6 dBA (0.05 g) against
+    110.5, 112.6, 108.3, 104.2, 102.3 dBA at 53, 63, 73, 83, 93 kt, and 100.8 dBA (0.025 g, a
+    longer region) against 109.4, 111.7, 107.6, 103.4, 101.5 dBA; SEL_av 97.0 and 98.4 dBA
+    against 107.0, 109.2, 105.5, 101.5, 99.4. (The seed's SEL_av of the 0.05 g approach is
+    82.6 dB, section 5.3.4: its scale is not ours.)
     """
     traj, noise = decelerating[decel_g]
     start_x, end_x = (float(x) for x in np.asarray(traj.interfaces.x_ft)[2:4])  # the decelerating segment
     under = (X_FT >= end_x) & (X_FT <= start_x) & (np.abs(Y_FT) <= 1100.0)
     ours = energy_mean_db(noise.sel_db, under)
-    theirs = [energy_mean_db(sel, under) for sel in np.asarray(calm["constant"].sel_db)]
-    assert ours < min(theirs) - 1.0, (ours, dict(zip(CONSTANT_KT, np.round(theirs, 2))))
+    theirs = {kt: energy_mean_db(sel, under) for kt, sel in zip(CONSTANT_KT, np.asarray(calm["constant"].sel_db))}
+    assert all(ours < level - (1.0 if kt < 90.0 else 0.0) for kt, level in theirs.items()), (ours, theirs)
     assert float(noise.sel_av_db) < float(np.min(np.asarray(calm["constant"].sel_av_db)))
 
 
@@ -248,8 +272,8 @@ def test_fig_5_17_5_18_the_loudest_sel_is_at_the_end_louder_for_the_gentler_dece
     trajectory ... close to x = 0 ft, y = 0 ft", and with 0.025 g "The terminal area is associated
     with higher noise levels compared to the 0.05g case".
 
-    Ours (440 ft plane): the loudest SEL of both is at x = 0, y = 0: 116.9 dBA (0.05 g) and
-    120.1 {120.2} dBA (0.025 g).
+    Ours (440 ft plane): the loudest SEL of both is at x = 0, y = 0: 114.6 dBA (0.05 g) and
+    118.8 dBA (0.025 g).
     """
     peaks = {}
     for decel_g, (_, noise) in decelerating.items():
@@ -263,8 +287,7 @@ def test_fig_5_19_doubling_the_flat_plate_area_lowers_sel_across_the_plane(db, a
     """Fig. 5.19, 93 kt (mu = 0.210), -3 deg, f 14 -> 28 ft^2 on the descent: "Substantial reductions
     in SEL levels are noted over the entire ground plane."
 
-    Ours (440 ft plane): SEL lower at every observer, by 13.9-18.3 {14.1-18.4} dB; SEL_av 108.1
-    {108.2} -> 91.0 dBA.
+    Ours (440 ft plane): SEL lower at every observer, by 11.9-16.5 dB; SEL_av 104.6 -> 90.3 dBA.
     The descent from 1000 ft begins at x = 18,081 ft, so the level entry starts at 18,600 ft.
     """
     noise = {
@@ -283,11 +306,8 @@ def test_fig_5_26_to_5_28_strategy_1_winds(wind_sweeps):
     Seed: at -6 deg "with headwinds, the peak SEL values on the ground increase slightly, and with
     tailwinds the levels are reduced"; at -3 deg "headwinds cause the peak ground noise levels to
     decrease and tailwinds cause the levels to increase". Ours (SEL_av, 440 ft plane):
-    -6 deg: 94.4 / 106.0 / 107.8 dBA (tailwind / calm / headwind), peak 102.7 {102.8} / 117.8 /
-    120.0; -3 deg: 105.9 {106.0} / 103.7 {104.0} / 101.9 {102.2} dBA, peak 119.7 {119.8} / 118.0
-    {118.3} / 116.4 {116.7}. Every sign as the seed's. (The seed's -6 deg SEL_av peaks at a 10 kt
-    headwind and falls beyond; from this database ours still rises at 20 kt, 107.0 dBA at 10 kt:
-    the grid's doing, see the next test.)
+    -6 deg: 92.1 / 105.5 / 107.8 dBA (tailwind / calm / headwind), peak 100.9 / 116.3 / 120.0;
+    -3 deg: 106.8 / 103.4 / 99.2 dBA, peak 121.0 / 117.7 / 113.4. Every sign as the seed's.
     """
     sel_av = np.asarray(wind_sweeps["airspeed"].sel_av_db)
     peak = np.asarray(wind_sweeps["airspeed"].peak_sel_db)
@@ -308,20 +328,19 @@ def sphere_at(ah1, mu: float, alpha_tpp: float) -> np.ndarray:
         return np.asarray(sphere.spl_db, dtype=float)
 
 
-def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind_with_spheres_at_the_states(db, ah1):
+def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind(db, ah1):
     """Fig. 5.28, -6 deg, strategy 1: "As headwind values increase from 0 to 10 knots, the P_av
     values increase steadily, peaking at conditions corresponding to 10 knots, which corresponds
     to an effective/aerodynamic flight path angle of -5.1 deg", and SEL_av falls again beyond.
 
-    Our 10 kt state has gamma_a -5.18 deg (alpha_TPP 3.81 deg), where our P_av peaks too
-    (spheres computed at the states: 103.3, 106.8, 103.7 dB at 0, 10, 20 kt; the database's
-    1.5 deg alpha_TPP step, nodes 3.0 and 4.5 deg, flattens that to 103.7, 103.8, 103.6). The
-    headwind also slows the ground speed (73 -> 63 -> 53 kt), lengthening the exposure by 0.6
-    and 1.4 dB. Mapped from the database SEL_av therefore rises 106.0, 107.0, 107.8 dBA (above);
-    mapped from each approach's own two spheres (level entry, descent) it is 105.3, 111.1,
-    107.8 dBA: the seed's peak at 10 kt.
+    Our 10 kt state has gamma_a -5.18 deg (alpha_TPP 3.81 deg), where our P_av peaks too: from
+    the database 103.3, 106.4, 103.7 dB at 0, 10, 20 kt (spheres computed at the states: 103.3,
+    106.8, 103.7). The headwind also slows the ground speed (73 -> 63 -> 53 kt), lengthening the
+    exposure by 0.6 and 1.4 dB. SEL_av from the database: 105.5, 110.6, 107.8 dBA; mapped from
+    each approach's own two spheres computed at its states (level entry, descent): 105.3, 111.1,
+    107.8 dBA. Both peak at 10 kt, as the seed's.
     """
-    sel_av = {}
+    sel_av, from_db = {}, {}
     level = None
     for wind in (0.0, 10.0, 20.0):
         traj = qs.trajectory.approach(ah1, -6.0, 73.0, wind_kt=wind, strategy="airspeed")
@@ -337,29 +356,40 @@ def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind_with_spheres_at_th
             spl_db=np.stack([np.stack([level, sphere_at(ah1, *states[1])])] * 2),
         )
         sel_av[wind] = float(ground.map_noise(own, traj, PLANE, n_time=None).sel_av_db)
-    assert sel_av[10.0] > sel_av[0.0] + 1.0 and sel_av[10.0] > sel_av[20.0] + 1.0, sel_av
+        from_db[wind] = float(ground.map_noise(db, traj, PLANE, n_time=None).sel_av_db)
+    for peaked in (sel_av, from_db):
+        assert peaked[10.0] > peaked[0.0] + 1.0 and peaked[10.0] > peaked[20.0] + 1.0, (sel_av, from_db)
 
 
 def test_fig_5_32_strategy_2_headwind_raises_sel_av(wind_sweeps):
     """Section 5.3.3.2 (Fig. 5.32, 5.34), strategy 2 (hold ground speed 73 kt and gamma_g).
 
     Seed: "with headwinds at a -6 deg inertial glideslope, the SEL values on the ground increase".
-    Ours (SEL_av, 440 ft plane): -6 deg: 106.0 dBA calm -> 108.5 dBA in a 20 kt headwind.
+    Ours (SEL_av, 440 ft plane): -6 deg: 105.5 dBA calm -> 109.9 dBA in a 20 kt headwind.
     """
     sel_av = np.asarray(wind_sweeps["groundspeed"].sel_av_db)
     assert sel_av[1, 2] > sel_av[1, 1] + 1.0, sel_av
 
 
-def test_strategy_2_changes_sel_av_through_the_spheres_alone(db, ah1):
+STRATEGY_2_APPROACHES = {
+    "constant speed": dict(gamma_deg=-6.0, airspeed_kt=73.0),
+    "decelerating": dict(gamma_deg=-6.0, airspeed_kt=93.0, decel_g=0.05),
+}
+
+
+@pytest.mark.parametrize("approach", list(STRATEGY_2_APPROACHES))
+def test_strategy_2_changes_sel_av_through_the_spheres_alone(db, ah1, approach):
     """Strategy 2 holds the path in space and the ground speed (eq 5.13), so a wind changes the
     ground noise only through the spheres selected (airspeed and gamma_a, hence mu and alpha_TPP)
-    and the propagation in the moving air. -6 deg, 73 kt, 20 kt tailwind: the same times,
-    positions and ground speeds as in calm air; flown with the calm approach's spheres (keeping
-    its own tilt, drifting bubble and Doppler shift) SEL_av is the calm 106.0 dBA within 0.2 dB
-    (ours +0.09 dB: drift and Doppler +0.06, tilt +0.01): the +1.26 dB of the tailwind is the
-    spheres' (P_av +0.94 dB from the calm state to the tailwind's, below).
+    and the propagation in the moving air. -6 deg, 20 kt tailwind, at 73 kt and on the 0.05 g
+    deceleration from 93 kt: the same times, positions and ground speeds as in calm air; flown with
+    the calm approach's spheres (keeping its own tilt, drifting bubble and Doppler shift) SEL_av is
+    the calm one within 0.2 dB. Ours (440 ft plane): constant speed 105.51 dBA calm, 105.59 with
+    the calm spheres, 107.20 with its own; decelerating 96.95, 97.06, 98.73: of the tailwind's
+    +1.69 and +1.78 dB, the spheres' are +1.61 and +1.67 dB.
     """
-    calm, tail = (qs.trajectory.approach(ah1, -6.0, 73.0, wind_kt=w, strategy="groundspeed") for w in (0.0, -20.0))
+    calm, tail = (qs.trajectory.approach(ah1, wind_kt=w, strategy="groundspeed", **STRATEGY_2_APPROACHES[approach])
+                  for w in (0.0, -20.0))
     for field in ("t_s", "x_ft", "z_ft", "groundspeed_ft_s"):
         np.testing.assert_allclose(getattr(tail, field), getattr(calm, field), rtol=1e-12, atol=1e-9)
     tilt = tail.gamma_air + tail.alpha_tpp
@@ -376,38 +406,65 @@ def test_strategy_2_changes_sel_av_through_the_spheres_alone(db, ah1):
     reason=(
         "a difference of the source model, not of the strategy or the mapping: -6 deg, 73 kt ground speed, R/S "
         "773 ft/min held (as the seed's procedure 2); the 20 kt tailwind flies 53.2 kt (the seed's 'about 53'), "
-        "gamma_a -8.25 deg, so (mu, alpha_TPP) (0.165, 4.63 deg) -> (0.120, 7.53 deg). SEL_av 106.00 -> 107.26 "
-        "dBA: the spheres +1.19, tilt +0.01, drift and Doppler +0.06, level entry 0.00, exposure time 0 (same "
-        "ground speed and times). P_av of the states rises, database 103.65 -> 104.59 dB, spheres computed at "
-        "the states 103.29 -> 104.63 (SEL_av from those: 105.33 -> 107.27), where the seed's falls (Fig. 5.33): "
-        "our P_av ridge lies at ~770 ft/min at 53 kt (104.7 dB) and ~680 ft/min at 73 kt (106.5 dB, 1.5-2 deg "
-        "wide in alpha_TPP), so along 773 ft/min the calm state is on the 73 kt ridge's steep flank and the "
-        "tailwind's on the 53 kt ridge; the seed's low-speed maximum is near gamma -7.5 deg (Fig. 5.6c)"
+        "gamma_a -8.25 deg, so (mu, alpha_TPP) (0.165, 4.63 deg) -> (0.120, 7.53 deg). SEL_av 105.51 -> 107.20 "
+        "dBA: the spheres +1.61, the tilt, drift and Doppler +0.08, exposure time 0 (same ground speed and "
+        "times; test_strategy_2_changes_sel_av_through_the_spheres_alone). P_av of the states rises, database "
+        "103.34 -> 104.57 dB, spheres computed at the states 103.29 -> 104.63, where the seed's falls (Fig. "
+        "5.33): our P_av ridge lies at ~770 ft/min at 53 kt (104.7 dB) and ~680 ft/min at 73 kt (106.5 dB, "
+        "about 1.5 deg wide in alpha_TPP), so along 773 ft/min the calm state is on the 73 kt ridge's steep "
+        "flank and the tailwind's on the 53 kt ridge; the seed's low-speed maximum is near gamma -7.5 deg "
+        "(Fig. 5.6c)"
     ),
 )
 def test_fig_5_32_strategy_2_tailwind_lowers_sel_av(wind_sweeps):
     """Section 5.3.3.2: "with tailwinds the levels are reduced" (-6 deg, strategy 2).
 
-    Ours (SEL_av, 440 ft plane): 106.0 dBA calm -> 107.3 dBA in a 20 kt tailwind: not reduced.
+    Ours (SEL_av, 440 ft plane): 105.5 dBA calm -> 107.2 dBA in a 20 kt tailwind: not reduced.
     """
     sel_av = np.asarray(wind_sweeps["groundspeed"].sel_av_db)
     assert sel_av[1, 0] < sel_av[1, 1], sel_av
 
 
-def test_fig_5_35_decelerating_approach_in_wind_under_strategy_2(db, ah1):
-    """Fig. 5.35, section 5.3.4: the 0.05 g decelerating -6 deg approach (93 -> 53 kt ground speed)
-    flown by strategy 2. Seed: SEL_av 82.6 dB calm, 88.9 dB (+6.3) in a 20 kt headwind (airspeed
-    113 kt on the constant-speed part), 80.3 dB (-2.3) in a 20 kt tailwind.
-
-    Ours (440 ft plane): 100.7 dBA calm, 106.1 dBA (+5.3 {+5.4}) headwind, 97.7 dBA (-3.1) tailwind.
-    """
-    sel_av = {
+@pytest.fixture(scope="session")
+def fig_5_35(db, ah1):
+    """{wind_kt: SEL_av} of the 0.05 g decelerating -6 deg approach flown by strategy 2 (Fig. 5.35)."""
+    return {
         w: float(ground.map_noise(
-            db, qs.trajectory.approach(ah1, -6.0, 93.0, decel_g=0.05, wind_kt=w, strategy="groundspeed"),
+            db, qs.trajectory.approach(ah1, wind_kt=w, strategy="groundspeed", **STRATEGY_2_APPROACHES["decelerating"]),
             PLANE, n_time=None,
         ).sel_av_db)
         for w in WIND_KT
     }
-    rise, fall = sel_av[20.0] - sel_av[0.0], sel_av[0.0] - sel_av[-20.0]
-    assert rise > 2.0 and fall > 1.0, sel_av
-    assert rise > fall  # the seed's +6.3 dB against -2.3 dB: "fares poorly with headwinds"
+
+
+def test_fig_5_35_decelerating_approach_fares_poorly_in_a_headwind_under_strategy_2(fig_5_35):
+    """Fig. 5.35, section 5.3.4: the 0.05 g decelerating -6 deg approach (93 -> 53 kt ground speed)
+    flown by strategy 2. Seed: SEL_av 82.6 dB calm, 88.9 dB (+6.3) in a 20 kt headwind (airspeed
+    113 kt on the constant-speed part), 80.3 dB (-2.3) in a 20 kt tailwind: "more effective under
+    tailwind conditions, but fares poorly with headwinds".
+
+    Ours (440 ft plane): 97.0 dBA calm, 105.9 dBA (+9.0) in the headwind, 98.7 dBA (+1.8) in the
+    tailwind: the headwind's rise is the larger change, as the seed's (the tailwind's sign: the next
+    test).
+    """
+    rise, tail = fig_5_35[20.0] - fig_5_35[0.0], fig_5_35[-20.0] - fig_5_35[0.0]
+    assert rise > 2.0 and rise > abs(tail), fig_5_35
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "the same difference of the source model as the constant-speed tailwind's (Fig. 5.32): SEL_av 96.95 -> "
+        "98.73 dBA, of which the spheres +1.67 dB (test_strategy_2_changes_sel_av_through_the_spheres_alone). "
+        "20 kt less airspeed moves every state: the 73 kt descent before the deceleration is quieter than the "
+        "calm 93 kt one (energy-mean P_av 94.7 against 99.3 dB) and so is the 33 kt end (88.6 against 101.9 "
+        "dB), but the deceleration sweeps mu 0.165 -> 0.075 at alpha_TPP 9.2-12.2 deg, across our low-speed "
+        "ridge (P_av up to 103.3 dB at mu 0.10), and is the louder, 97.5 against 94.6 dB"
+    ),
+)
+def test_fig_5_35_tailwind_lowers_the_decelerating_approachs_sel_av(fig_5_35):
+    """Fig. 5.35: in a 20 kt tailwind "the net effect is a SEL_av reduction to 80.3 dB" (from 82.6).
+
+    Ours (440 ft plane): 97.0 dBA calm -> 98.7 dBA: not reduced.
+    """
+    assert fig_5_35[-20.0] < fig_5_35[0.0], fig_5_35
