@@ -459,7 +459,8 @@ def test_fig_5_35_decelerating_approach_fares_poorly_in_a_headwind_under_strateg
         "20 kt less airspeed moves every state: the 73 kt descent before the deceleration is quieter than the "
         "calm 93 kt one (energy-mean P_av 94.7 against 99.3 dB) and so is the 33 kt end (88.6 against 101.9 "
         "dB), but the deceleration sweeps mu 0.165 -> 0.075 at alpha_TPP 9.2-12.2 deg, across our low-speed "
-        "ridge (P_av up to 103.3 dB at mu 0.10), and is the louder, 97.5 against 94.6 dB"
+        "ridge (P_av up to 103.3 dB at mu 0.10), and is the louder, 97.5 against 94.6 dB. The seed's account has the "
+        "same two effects, the constant-speed part quieter and the terminal part louder, netting -2.3 dB"
     ),
 )
 def test_fig_5_35_tailwind_lowers_the_decelerating_approachs_sel_av(fig_5_35):
