@@ -37,7 +37,8 @@ MU_SWEEP = (0.10, 0.12, 0.13, 0.14, 0.15, 0.16, 0.18, 0.20, 0.24)
 CONSTANT_KT = (53.0, 63.0, 73.0, 83.0, 93.0)
 RS_MU = (0.12, 0.16, 0.20, 0.24)
 RS_FT_MIN = (300.0, 500.0, 700.0, 900.0, 1100.0)
-WIND_KT = (-20.0, 0.0, 20.0)
+WIND_KT = (-20.0, 0.0, 10.0, 20.0)  # < 0: tailwind
+TAIL, CALM, HEAD = (WIND_KT.index(w) for w in (-20.0, 0.0, 20.0))  # the 20 kt winds and calm air
 
 
 def energy_mean_db(sel_db, mask) -> float:
@@ -97,7 +98,7 @@ def calm(db, ah1):
 
 @pytest.fixture(scope="session")
 def wind_sweeps(db, ah1):
-    """{strategy: SelAvMap over (gamma -3, -6 deg) x (20 kt tailwind, calm, 20 kt headwind)} at 73 kt."""
+    """{strategy: SelAvMap over (gamma -3, -6 deg) x WIND_KT} at 73 kt."""
     return {
         strategy: ground.sel_av_map(db, ah1, mu_of(ah1, 73.0), gamma_deg=np.array([-3.0, -6.0])[:, None],
                                     wind_kt=np.array(WIND_KT)[None, :], strategy=strategy, obs=PLANE)
@@ -311,12 +312,11 @@ def test_fig_5_26_to_5_28_strategy_1_winds(wind_sweeps):
     """
     sel_av = np.asarray(wind_sweeps["airspeed"].sel_av_db)
     peak = np.asarray(wind_sweeps["airspeed"].peak_sel_db)
-    tail, calm, head = 0, 1, 2
     shallow, steep = 0, 1
     for metric in (sel_av, peak):
-        assert metric[steep, head] > metric[steep, calm] > metric[steep, tail], metric
-        assert metric[shallow, head] < metric[shallow, calm] < metric[shallow, tail], metric
-    assert sel_av[steep, calm] - sel_av[steep, tail] > 5.0  # the tailwind's "significant reduction"
+        assert metric[steep, HEAD] > metric[steep, CALM] > metric[steep, TAIL], metric
+        assert metric[shallow, HEAD] < metric[shallow, CALM] < metric[shallow, TAIL], metric
+    assert sel_av[steep, CALM] - sel_av[steep, TAIL] > 5.0  # the tailwind's "significant reduction"
 
 
 def sphere_at(ah1, mu: float, alpha_tpp: float) -> np.ndarray:
@@ -328,7 +328,7 @@ def sphere_at(ah1, mu: float, alpha_tpp: float) -> np.ndarray:
         return np.asarray(sphere.spl_db, dtype=float)
 
 
-def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind(db, ah1):
+def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind(db, ah1, wind_sweeps):
     """Fig. 5.28, -6 deg, strategy 1: "As headwind values increase from 0 to 10 knots, the P_av
     values increase steadily, peaking at conditions corresponding to 10 knots, which corresponds
     to an effective/aerodynamic flight path angle of -5.1 deg", and SEL_av falls again beyond.
@@ -340,7 +340,9 @@ def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind(db, ah1):
     each approach's own two spheres computed at its states (level entry, descent): 105.3, 111.1,
     107.8 dBA. Both peak at 10 kt, as the seed's.
     """
-    sel_av, from_db = {}, {}
+    steep = np.asarray(wind_sweeps["airspeed"].sel_av_db)[1]
+    from_db = {w: float(steep[WIND_KT.index(w)]) for w in (0.0, 10.0, 20.0)}
+    sel_av = {}
     level = None
     for wind in (0.0, 10.0, 20.0):
         traj = qs.trajectory.approach(ah1, -6.0, 73.0, wind_kt=wind, strategy="airspeed")
@@ -356,7 +358,6 @@ def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind(db, ah1):
             spl_db=np.stack([np.stack([level, sphere_at(ah1, *states[1])])] * 2),
         )
         sel_av[wind] = float(ground.map_noise(own, traj, PLANE, n_time=None).sel_av_db)
-        from_db[wind] = float(ground.map_noise(db, traj, PLANE, n_time=None).sel_av_db)
     for peaked in (sel_av, from_db):
         assert peaked[10.0] > peaked[0.0] + 1.0 and peaked[10.0] > peaked[20.0] + 1.0, (sel_av, from_db)
 
@@ -368,7 +369,7 @@ def test_fig_5_32_strategy_2_headwind_raises_sel_av(wind_sweeps):
     Ours (SEL_av, 440 ft plane): -6 deg: 105.5 dBA calm -> 109.9 dBA in a 20 kt headwind.
     """
     sel_av = np.asarray(wind_sweeps["groundspeed"].sel_av_db)
-    assert sel_av[1, 2] > sel_av[1, 1] + 1.0, sel_av
+    assert sel_av[1, HEAD] > sel_av[1, CALM] + 1.0, sel_av
 
 
 STRATEGY_2_APPROACHES = {
@@ -422,7 +423,7 @@ def test_fig_5_32_strategy_2_tailwind_lowers_sel_av(wind_sweeps):
     Ours (SEL_av, 440 ft plane): 105.5 dBA calm -> 107.2 dBA in a 20 kt tailwind: not reduced.
     """
     sel_av = np.asarray(wind_sweeps["groundspeed"].sel_av_db)
-    assert sel_av[1, 0] < sel_av[1, 1], sel_av
+    assert sel_av[1, TAIL] < sel_av[1, CALM], sel_av
 
 
 @pytest.fixture(scope="session")
@@ -433,7 +434,7 @@ def fig_5_35(db, ah1):
             db, qs.trajectory.approach(ah1, wind_kt=w, strategy="groundspeed", **STRATEGY_2_APPROACHES["decelerating"]),
             PLANE, n_time=None,
         ).sel_av_db)
-        for w in WIND_KT
+        for w in (-20.0, 0.0, 20.0)
     }
 
 
