@@ -29,7 +29,7 @@ def pytest_sessionstart(session):
         return
     import qsam_jax as qs
 
-    qs.spheres.small_database(workers=2, progress=False)
+    qs.spheres.small_database(workers=2)  # its progress bar: minutes from an empty cache
 
 
 @pytest.fixture(autouse=True, scope="module")

@@ -34,7 +34,7 @@ SMALL_AIRCRAFT = "AH-1"
 # about 1 deg wide in alpha_TPP (the interactions' peaks; at mu 0.12 two, at 6.0 and 7.5 deg), and
 # its ridge moves by up to 1.5 deg of alpha_TPP per 0.01 of mu at low speed, so linear
 # interpolation in energy smooths it unless both steps are small. On the earlier 0.02 x 1.5 deg
-# grid (143 spheres) the trend approaches' SEL_av were up to 3.8 dB off; at this 0.01 x 0.25 deg
+# grid (143 spheres) the trend approaches' SEL_av were up to 4.6 dB off; at this 0.01 x 0.25 deg
 # (1533 spheres) halving the mu step moves them by at most 0.65 dB (the -6 deg tailwind of
 # strategy 1) and halving the alpha_TPP step by at most 0.2 dB (tests/ground/test_seed_trends.py).
 SMALL_MU = np.linspace(0.06, 0.26, 21)
@@ -100,8 +100,8 @@ def small_database(
     folder: str | os.PathLike[str] | None = None, *, workers: int = 1, progress: bool = True
 ) -> SphereDatabase:
     """The small AH-1 database (`SMALL_MU` x `SMALL_ALPHA_TPP_DEG`, source model `SMALL_MODEL`),
-    built on first use (about three minutes on two cores; `workers` local processes) and loaded after, in
-    the caller's float precision."""
+    built on first use (about 4 min on two cores; 165 s with `workers=2` local processes) and
+    loaded after, in the caller's float precision."""
     path = small_database_path(folder)
     path.parent.mkdir(parents=True, exist_ok=True)
     with jax.enable_x64(False):

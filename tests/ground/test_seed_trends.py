@@ -13,9 +13,10 @@ most 0.65 dB (SEL_av of strategy 1's -6 deg approach in a 20 kt tailwind) and ha
 alpha_TPP step (0.125 deg) by at most 0.2 dB, and every test gives the same verdict on both
 grids. Our P_av has features about 1 deg wide in alpha_TPP, which the earlier 0.02 x 1.5 deg
 grid (143 spheres) did not resolve: there SEL_av were up to 4.6 dB off (mostly too loud), and
-four tests had the other verdict: the -4 deg footprint passed as symmetric, strategy 1's -6 deg
-SEL_av did not peak at a 10 kt headwind, and the tailwind lowered the Fig. 5.35 decelerating
-approach's SEL_av (97.7 dBA from 100.7), its spheres' share too.
+four tests had the other verdict: the -4 deg footprint passed as symmetric; strategy 1's -6 deg
+SEL_av did not peak at a 10 kt headwind; the tailwind lowered the Fig. 5.35 decelerating
+approach's SEL_av (97.7 dBA from 100.7); and the spheres' share of that change was negative
+(test_strategy_2_changes_sel_av_through_the_spheres_alone[decelerating]).
 """
 
 import equinox as eqx
@@ -51,19 +52,19 @@ def mu_of(ac, kt) -> float:
     return units.kt_to_ft_s(kt) / float(ac.tip_speed_ft_s)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def db():
     """The small database (built in float32), cast to the tests' float64 like their trajectories."""
     small = qs.spheres.small_database(progress=False)
     return jax.tree.map(lambda a: a.astype(float) if jnp.issubdtype(a.dtype, jnp.floating) else a, small)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def ah1():
     return qs.aircraft.load("AH-1")
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def calm(db, ah1):
     """Every constant-speed calm-air approach of the tests, in one `sel_av_map` (one compilation).
 
@@ -96,7 +97,7 @@ def calm(db, ah1):
     return views
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def wind_sweeps(db, ah1):
     """{strategy: SelAvMap over (gamma -3, -6 deg) x WIND_KT} at 73 kt."""
     return {
@@ -111,9 +112,9 @@ def test_fig_5_9_the_minus_4_deg_approach_is_the_loudest(calm):
 
     Ours (440 ft plane): SEL_av 98.1, 107.3, 105.5, 89.4 dBA and peak SEL 112.9, 120.7, 116.3,
     98.3 dBA at -2, -4, -6, -8 deg: -4 deg is the loudest by both, -6 deg close behind. Our P_av
-    at mu 0.165 peaks between the two states (106.5 dB at alpha_TPP 3.75-4 deg, gamma -5.2 deg;
-    -4 and -6 deg are at 2.63 and 4.63 deg), the seed's at about -5 deg (section 5.3.3.1). The
-    seed gives no numbers for these maps.
+    at mu 0.165 peaks between the two states, near alpha_TPP 3.8 deg or gamma -5.2 deg (106.8 dB
+    with a sphere computed at 3.81 deg; -4 and -6 deg are at 2.63 and 4.63 deg), the seed's at
+    about -5 deg (section 5.3.3.1). The seed gives no numbers for these maps.
     """
     fig_5_9 = calm["fig_5_9"]
     sel_av = dict(zip(FIG_5_9_GAMMA_DEG, np.asarray(fig_5_9.sel_av_db).tolist()))
@@ -126,10 +127,10 @@ def test_fig_5_9_the_minus_4_deg_approach_is_the_loudest(calm):
 def footprint_asymmetry(calm) -> tuple[dict, dict]:
     """{gamma_deg: rms over the plane of SEL(x, y) - SEL(x, -y)} and {gamma_deg: energy-mean SEL of
     the advancing side (y > 0) less the retreating side's}, of the Fig. 5.9 approaches."""
+    assert np.allclose(PLANE.y_ft, -PLANE.y_ft[::-1])  # the mirror image is on the grid
     mirrored, side = {}, {}
     for g, sel_db in zip(FIG_5_9_GAMMA_DEG, np.asarray(calm["fig_5_9"].sel_db)):
         sel = np.asarray(PLANE.grid(sel_db))
-        assert np.allclose(PLANE.y_ft, -PLANE.y_ft[::-1])  # the mirror image is on the grid
         mirrored[g] = float(np.sqrt(np.mean((sel - sel[:, ::-1]) ** 2)))
         side[g] = energy_mean_db(sel_db, Y_FT > 0) - energy_mean_db(sel_db, Y_FT < 0)
     return mirrored, side
@@ -140,9 +141,11 @@ SYMMETRIC_DB = 2.5
 
 
 def test_fig_5_9_footprints_past_minus_4_deg_lean_to_the_advancing_side(calm):
-    """Fig. 5.9: "the SEL contours become asymmetric ... with steeper descents ... after conditions
-    corresponding to peak BVI noise radiation (gamma steeper than -4 deg)", "directed more toward
-    the advancing side of the rotor (top-half of plane)" (section 5.2.1).
+    """Fig. 5.9: "the SEL contours becomes asymmetric (with respect to the plane of the flight path)
+    with steeper descents", "The transition to asymmetry is observed to occur after conditions
+    corresponding to peak BVI noise radiation (gamma steeper than -4 deg)"; toward the advancing
+    side, as in the advance-ratio sweep: "The noise is now directed more toward the advancing side
+    of the rotor (top-half of plane)" (section 5.2.1).
 
     Ours (440 ft plane): rms of SEL(x, y) - SEL(x, -y) 12.5 and 8.7 dB, advancing less retreating
     +12.2 and +8.7 dB at -6 and -8 deg. (At -2 and -4 deg: the next test.)
@@ -157,7 +160,7 @@ def test_fig_5_9_footprints_past_minus_4_deg_lean_to_the_advancing_side(calm):
     reason=(
         "ours leans to the retreating side at -4 deg: rms of SEL(x, y) - SEL(x, -y) 3.0 dB, advancing less "
         "retreating -2.5 dB (-2 deg: 0.1 and -0.1 dB); -4 deg (alpha_TPP 2.63 deg) lies below our P_av peak at "
-        "mu 0.165 (alpha_TPP 3.75-4 deg, gamma -5.2 deg), the seed's is near -5 deg"
+        "mu 0.165 (near 3.8 deg, gamma -5.2 deg), the seed's is near -5 deg"
     ),
 )
 def test_fig_5_9_footprints_up_to_minus_4_deg_are_symmetric(calm):
@@ -173,13 +176,15 @@ def test_fig_5_9_footprints_up_to_minus_4_deg_are_symmetric(calm):
 
 def test_fig_5_11_to_5_15_peak_and_loud_area_are_largest_near_mu_0_14(calm):
     """Fig. 5.11-5.15, -6 deg: "BVI noise radiation on the ground peaks at an advance ratio of 0.14
-    ... The area on the ground with SEL values over a 100 dB becomes a maximum at 0.14".
+    ... The area on the ground with SEL values over a 100 dB becomes a maximum at an advance ratio
+    of 0.14".
 
     The seed's 100 dB is its own scale; ours is 10 dB below the loudest SEL of the sweep. Ours
     (440 ft plane): peak SEL 111.1, 121.2, 123.4, 123.6, 120.8, 117.2, 112.0, 110.6, 111.5 dBA
     and area above it 0, 1.45, 2.61, 3.00, 1.65, 0.48, 0, 0, 0 million ft^2 at mu = 0.10, 0.12,
     0.13, 0.14, 0.15, 0.16, 0.18, 0.20, 0.24: both largest at mu = 0.14, as the seed's. (The
-    seed's peak rises again beyond mu = 0.21; ours from a minimum at 0.20 to 111.5 dBA at 0.24.)
+    seed's peak rises again beyond mu = 0.21; ours from 110.6 dBA at 0.20 to 111.5 dBA at 0.24,
+    and notebook 04's sweep in steps of 0.01 puts its minimum at 0.21-0.22, 110.5 dBA.)
     The area is counted on a plane of 440 ft cells: at 220 ft the largest is at mu 0.13 (3.27
     against 2.76 million ft^2 at 0.14), at 110 ft and at the seed's 55 ft at 0.14 again (2.99 and
     2.98 against 2.84 at 0.13); the peak SEL is at 0.14 on all four planes.
@@ -230,7 +235,7 @@ def test_fig_5_16_sel_av_ridge_near_700_ft_min_follows_p_av(db, calm):
 DECELERATIONS = {0.05: 53.0, 0.025: 62.0}  # decel_g: the speed at x = 0 (kt)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def decelerating(db, ah1):
     """{decel_g: (trajectory, GroundNoise)} of the -6 deg decelerating approaches from 93 kt."""
     out = {}
@@ -373,7 +378,7 @@ def test_fig_5_32_strategy_2_headwind_raises_sel_av(wind_sweeps):
 
 
 STRATEGY_2_APPROACHES = {
-    "constant speed": dict(gamma_deg=-6.0, airspeed_kt=73.0),
+    "constant": dict(gamma_deg=-6.0, airspeed_kt=73.0),
     "decelerating": dict(gamma_deg=-6.0, airspeed_kt=93.0, decel_g=0.05),
 }
 
@@ -426,7 +431,7 @@ def test_fig_5_32_strategy_2_tailwind_lowers_sel_av(wind_sweeps):
     assert sel_av[1, TAIL] < sel_av[1, CALM], sel_av
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def fig_5_35(db, ah1):
     """{wind_kt: SEL_av} of the 0.05 g decelerating -6 deg approach flown by strategy 2 (Fig. 5.35)."""
     return {
@@ -444,8 +449,8 @@ def test_fig_5_35_decelerating_approach_fares_poorly_in_a_headwind_under_strateg
     113 kt on the constant-speed part), 80.3 dB (-2.3) in a 20 kt tailwind: "more effective under
     tailwind conditions, but fares poorly with headwinds".
 
-    Ours (440 ft plane): 97.0 dBA calm, 105.9 dBA (+9.0) in the headwind, 98.7 dBA (+1.8) in the
-    tailwind: the headwind's rise is the larger change, as the seed's (the tailwind's sign: the next
+    Ours (440 ft plane): 96.95 dBA calm, 105.93 dBA (+8.98) in the headwind, 98.73 dBA (+1.78) in
+    the tailwind: the headwind's rise is the larger change, as the seed's (the tailwind's sign: the next
     test).
     """
     rise, tail = fig_5_35[20.0] - fig_5_35[0.0], fig_5_35[-20.0] - fig_5_35[0.0]
@@ -458,15 +463,16 @@ def test_fig_5_35_decelerating_approach_fares_poorly_in_a_headwind_under_strateg
         "the same difference of the source model as the constant-speed tailwind's (Fig. 5.32): SEL_av 96.95 -> "
         "98.73 dBA, of which the spheres +1.67 dB (test_strategy_2_changes_sel_av_through_the_spheres_alone). "
         "20 kt less airspeed moves every state: the 73 kt descent before the deceleration is quieter than the "
-        "calm 93 kt one (energy-mean P_av 94.7 against 99.3 dB) and so is the 33 kt end (88.6 against 101.9 "
-        "dB), but the deceleration sweeps mu 0.165 -> 0.075 at alpha_TPP 9.2-12.2 deg, across our low-speed "
-        "ridge (P_av up to 103.3 dB at mu 0.10), and is the louder, 97.5 against 94.6 dB. The seed's account has the "
-        "same two effects, the constant-speed part quieter and the terminal part louder, netting -2.3 dB"
+        "calm 93 kt one (energy-mean P_av 94.7 against 99.3 dB), but the deceleration, the terminal part, "
+        "sweeps mu 0.165 -> 0.075 at alpha_TPP 9.2-12.2 deg, across our low-speed ridge (P_av up to 103.3 dB at "
+        "mu 0.10), and is the louder, 97.5 against 94.6 dB (the 33 kt hold after x = 0 is quieter, 88.6 "
+        "against 101.9 dB). The seed's account has the same two effects, the constant-speed part quieter and "
+        "the terminal part louder 'because of low effective advance ratios', netting -2.3 dB"
     ),
 )
-def test_fig_5_35_tailwind_lowers_the_decelerating_approachs_sel_av(fig_5_35):
+def test_fig_5_35_tailwind_lowers_sel_av_of_the_decelerating_approach(fig_5_35):
     """Fig. 5.35: in a 20 kt tailwind "the net effect is a SEL_av reduction to 80.3 dB" (from 82.6).
 
-    Ours (440 ft plane): 97.0 dBA calm -> 98.7 dBA: not reduced.
+    Ours (440 ft plane): 96.95 dBA calm -> 98.73 dBA: not reduced.
     """
     assert fig_5_35[-20.0] < fig_5_35[0.0], fig_5_35
