@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+import jax.numpy as jnp
+
 # --- the seed's constants ----------------------------------------------------------------------
 SPEED_OF_SOUND_FT_S = 1125.0  # a_o, nomenclature
 AIR_DENSITY_SLUG_FT3 = 0.002378  # rho, nomenclature (standard sea level)
@@ -27,6 +29,9 @@ LB_PER_N = 1.0 / 4.4482216152605  # avoirdupois pound-force, exact N
 KPA_PER_PSI = 6.894757293168
 STANDARD_PRESSURE_KPA = 101.325
 ZERO_CELSIUS_K = 273.15
+
+# --- decibels of energy (mean-square) ratios ---------------------------------------------------
+DB_PER_NEPER_ENERGY = 10.0 / math.log(10.0)  # 10 log10(x) = DB_PER_NEPER_ENERGY * ln(x)
 
 
 def kt_to_ft_s(v_kt):
@@ -82,3 +87,13 @@ def ft_to_m(x_ft):
 def celsius_to_kelvin(t_c):
     """Degrees Celsius to kelvin."""
     return t_c + ZERO_CELSIUS_K
+
+
+def db_to_energy(level_db):
+    """10^(L/10): a level in dB to the energy (mean-square) ratio it stands for, as exp(L / (10 / ln 10))."""
+    return jnp.exp(jnp.asarray(level_db) / DB_PER_NEPER_ENERGY)
+
+
+def energy_to_db(ratio):
+    """10 log10(ratio): an energy (mean-square) ratio to its level in dB."""
+    return DB_PER_NEPER_ENERGY * jnp.log(ratio)
