@@ -42,9 +42,28 @@ the data against (`reported`): `hover_tip_mach`, `thrust_coefficient`, `weight_c
 
 All other entries are required, and unknown keys are refused (so that typos are caught).
 Values are converted to the seed's units (ft, s, lb, rad/s).
+
+**Other files of this layout.** `check_document` checks a parsed file against tables of
+`Quantity`s (a field, its `Dimension` -- the units it may be given in, e.g. `LENGTH`, `AREA`,
+`DIMENSIONLESS` -- and its valid range), as the trim-parameter files of `qsam_jax.performance`
+are read; problems raise `AircraftDataError`.
 """
 
-from ._load import AircraftDataError, SourcedValue, available, load, reported
+from ._load import AircraftDataError, SourcedValue, available, check_document, load, reported
 from ._rotorcraft import Rotorcraft
+from ._schema import AREA, DIMENSIONLESS, LENGTH, Dimension, Quantity
 
-__all__ = ["AircraftDataError", "Rotorcraft", "SourcedValue", "available", "load", "reported"]
+__all__ = [
+    "AREA",
+    "AircraftDataError",
+    "DIMENSIONLESS",
+    "Dimension",
+    "LENGTH",
+    "Quantity",
+    "Rotorcraft",
+    "SourcedValue",
+    "available",
+    "check_document",
+    "load",
+    "reported",
+]

@@ -261,15 +261,39 @@ def _check_rotor(values: Mapping[str, SourcedValue]) -> None:
     )
 
 
-def _check_document(document: Mapping[str, Any]) -> _Document:
-    _check_keys(document, _schema.TOP_LEVEL_REQUIRED, _schema.TOP_LEVEL_OPTIONAL, "the file")
+def check_document(
+    document: Mapping[str, Any],
+    sections: Mapping[str, Mapping[str, _schema.Quantity]],
+    *,
+    required: Iterable[str] = (),
+    optional: Iterable[str] = (),
+) -> tuple[str, dict[str, SourcedValue]]:
+    """A parsed TOML file of the aircraft files' layout: its `name` and checked quantities.
+
+    The file holds a non-empty string `name`, the top-level keys `required` and may hold those
+    of `optional` (not checked here), and one table per entry of `sections`, each holding every
+    one of its `Quantity`s as a ``{value, unit, source[, note]}`` table; nothing else. Each value
+    is converted to its base unit and range-checked. The trim-parameter files of
+    `qsam_jax.performance` share this layout.
+
+    **Returns:** (name, the values keyed by `Quantity.field`).
+
+    **Raises:** `AircraftDataError` naming the key or entry (e.g. ``rotor.radius``) for a
+    missing or unknown key, a wrong type or unit, or a value out of range.
+    """
+    _check_keys(document, ("name", *required, *sections), optional, "the file")
     name = _string(document["name"], "name")
-    if "description" in document:
-        _string(document["description"], "description")
     values = {}
-    for section, quantities in _schema.SECTIONS.items():
+    for section, quantities in sections.items():
         entries = _check_section(document[section], quantities, section, required=True)
         values |= {quantities[key].field: entry for key, entry in entries.items()}
+    return name, values
+
+
+def _check_document(document: Mapping[str, Any]) -> _Document:
+    name, values = check_document(document, _schema.SECTIONS, optional=_schema.TOP_LEVEL_OPTIONAL)
+    if "description" in document:
+        _string(document["description"], "description")
     _check_rotor(values)
     stated = _check_section(
         document.get("reported", {}), _schema.REPORTED, "reported", required=False

@@ -97,7 +97,6 @@ REPORTED: Mapping[str, Quantity] = {
     "revolution_period": _positive("revolution_period", TIME),  # T, Tables 4.1, A.1
 }
 
-TOP_LEVEL_REQUIRED = ("name", *SECTIONS)
 TOP_LEVEL_OPTIONAL = ("description", "reported")
 ENTRY_REQUIRED = ("value", "unit", "source")
 ENTRY_OPTIONAL = ("note",)

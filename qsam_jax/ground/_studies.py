@@ -21,9 +21,8 @@ from jaxtyping import Array, ArrayLike, Float
 
 from .. import performance, units
 from .._validation import check_choice, check_range, is_concrete
-from ..aircraft._rotorcraft import Rotorcraft
-from ..trajectory import STRATEGIES, Segment, build, wind_state
-from ..trajectory._build import END_X_FT
+from ..aircraft import Rotorcraft
+from ..trajectory import END_X_FT, STRATEGIES, Segment, build, wind_state
 from ._mapping import GroundNoise, _check_absorption_bands, map_noise
 from ._observers import AbstractObservers, ObserverPlane
 

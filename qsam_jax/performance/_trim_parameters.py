@@ -40,58 +40,56 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import units
-from ..aircraft import _load, _schema
-from ..aircraft._load import AircraftDataError
+from ..aircraft import AREA, DIMENSIONLESS, LENGTH, AircraftDataError, Dimension, Quantity, check_document
 from ._rotor_blade_element import CONING_MODELS
 
 Scalar = Float[Array, ""]
 
 _DEG = units.RAD_PER_DEG
-ANGLE = _schema.Dimension("rad", {"rad": 1.0, "deg": _DEG})
-PER_ANGLE = _schema.Dimension("1/rad", {"1/rad": 1.0, "1/deg": 1.0 / _DEG})
-AREA_PER_ANGLE = _schema.Dimension("ft^2/rad", {"ft^2/rad": 1.0, "ft^2/deg": 1.0 / _DEG})
-AREA_PER_ANGLE_SQUARED = _schema.Dimension("ft^2/rad^2", {"ft^2/rad^2": 1.0, "ft^2/deg^2": 1.0 / _DEG**2})
-VOLUME = _schema.Dimension("ft^3", {"ft^3": 1.0, "m^3": _schema.LENGTH.factors["m"] ** 3})
-VOLUME_PER_ANGLE = _schema.Dimension("ft^3/rad", {"ft^3/rad": 1.0, "ft^3/deg": 1.0 / _DEG})
+ANGLE = Dimension("rad", {"rad": 1.0, "deg": _DEG})
+PER_ANGLE = Dimension("1/rad", {"1/rad": 1.0, "1/deg": 1.0 / _DEG})
+AREA_PER_ANGLE = Dimension("ft^2/rad", {"ft^2/rad": 1.0, "ft^2/deg": 1.0 / _DEG})
+AREA_PER_ANGLE_SQUARED = Dimension("ft^2/rad^2", {"ft^2/rad^2": 1.0, "ft^2/deg^2": 1.0 / _DEG**2})
+VOLUME = Dimension("ft^3", {"ft^3": 1.0, "m^3": LENGTH.factors["m"] ** 3})
+VOLUME_PER_ANGLE = Dimension("ft^3/rad", {"ft^3/rad": 1.0, "ft^3/deg": 1.0 / _DEG})
 _KG_PER_SLUG = 14.59390293720636  # 1 slug = 1 lbf s^2 / ft
-INERTIA = _schema.Dimension("slug ft^2", {"slug ft^2": 1.0, "kg m^2": _schema.LENGTH.factors["m"] ** 2 / _KG_PER_SLUG})
+INERTIA = Dimension("slug ft^2", {"slug ft^2": 1.0, "kg m^2": LENGTH.factors["m"] ** 2 / _KG_PER_SLUG})
 
-_Q = _schema.Quantity
-_SECTIONS: Mapping[str, Mapping[str, _schema.Quantity]] = {
+_Q = Quantity
+_SECTIONS: Mapping[str, Mapping[str, Quantity]] = {
     "rotor": {
         "twist": _Q("twist", ANGLE, -0.6, 0.6),
         "lift_curve_slope": _Q("lift_curve_slope", PER_ANGLE, 0.0, 2.0 * math.pi * 1.2, lower_inclusive=False),
-        "profile_drag_coefficient": _Q("profile_drag_coefficient", _schema.DIMENSIONLESS, 0.0, 0.05),
+        "profile_drag_coefficient": _Q("profile_drag_coefficient", DIMENSIONLESS, 0.0, 0.05),
         "precone": _Q("precone", ANGLE, 0.0, 10.0 * _DEG),
-        "lock_number": _Q("lock_number", _schema.DIMENSIONLESS, 0.0, 20.0, lower_inclusive=False),
-        "hinge_offset": _Q("hinge_offset", _schema.DIMENSIONLESS, 0.0, 0.0),
-        "root_cutout": _Q("root_cutout", _schema.DIMENSIONLESS, 0.0, 0.5, upper_inclusive=False),
-        "tip_loss": _Q("tip_loss", _schema.DIMENSIONLESS, 0.5, 1.0, lower_inclusive=False),
+        "lock_number": _Q("lock_number", DIMENSIONLESS, 0.0, 20.0, lower_inclusive=False),
+        "hinge_offset": _Q("hinge_offset", DIMENSIONLESS, 0.0, 0.0),
+        "root_cutout": _Q("root_cutout", DIMENSIONLESS, 0.0, 0.5, upper_inclusive=False),
+        "tip_loss": _Q("tip_loss", DIMENSIONLESS, 0.5, 1.0, lower_inclusive=False),
         "shaft_tilt": _Q("shaft_tilt", ANGLE, -15.0 * _DEG, 15.0 * _DEG),
     },
     "geometry": {
-        "hub_height": _Q("hub_height_ft", _schema.LENGTH, 0.0, 30.0),
-        "hub_forward_of_cg": _Q("hub_forward_of_cg_ft", _schema.LENGTH, -10.0, 10.0),
+        "hub_height": _Q("hub_height_ft", LENGTH, 0.0, 30.0),
+        "hub_forward_of_cg": _Q("hub_forward_of_cg_ft", LENGTH, -10.0, 10.0),
         "pitch_inertia": _Q("pitch_inertia_slug_ft2", INERTIA, 0.0, None, lower_inclusive=False),
     },
     "stabilizer": {
-        "area": _Q("stabilizer_area_ft2", _schema.AREA, 0.0, None),
-        "span": _Q("stabilizer_span_ft", _schema.LENGTH, 0.0, None, lower_inclusive=False),
+        "area": _Q("stabilizer_area_ft2", AREA, 0.0, None),
+        "span": _Q("stabilizer_span_ft", LENGTH, 0.0, None, lower_inclusive=False),
         "lift_curve_slope": _Q("stabilizer_lift_slope", PER_ANGLE, 0.0, 2.0 * math.pi * 1.2),
-        "arm": _Q("stabilizer_arm_ft", _schema.LENGTH, 0.0, 100.0),
+        "arm": _Q("stabilizer_arm_ft", LENGTH, 0.0, 100.0),
         "incidence": _Q("stabilizer_incidence", ANGLE, -20.0 * _DEG, 20.0 * _DEG),
-        "downwash_factor": _Q("stabilizer_downwash_factor", _schema.DIMENSIONLESS, 0.0, 2.0),
+        "downwash_factor": _Q("stabilizer_downwash_factor", DIMENSIONLESS, 0.0, 2.0),
     },
     "fuselage": {
         "drag_area_slope": _Q("fuselage_drag_area_slope_ft2", AREA_PER_ANGLE),
         "drag_area_curvature": _Q("fuselage_drag_area_curvature_ft2", AREA_PER_ANGLE_SQUARED),
-        "lift_area": _Q("fuselage_lift_area_ft2", _schema.AREA, None, None),
+        "lift_area": _Q("fuselage_lift_area_ft2", AREA, None, None),
         "lift_area_slope": _Q("fuselage_lift_area_slope_ft2", AREA_PER_ANGLE),
         "moment_volume": _Q("fuselage_moment_volume_ft3", VOLUME),
         "moment_volume_slope": _Q("fuselage_moment_volume_slope_ft3", VOLUME_PER_ANGLE),
     },
 }
-_TOP_LEVEL = ("name", "coning_model", *_SECTIONS)
 
 
 class TrimParameters(eqx.Module):
@@ -184,15 +182,10 @@ def _read(file: Traversable | pathlib.Path, label: str) -> TrimParameters:
 
 
 def _parse(document: Mapping) -> TrimParameters:
-    _load._check_keys(document, _TOP_LEVEL, (), "the file")
-    name = _load._string(document["name"], "name")
+    name, values = check_document(document, _SECTIONS, required=("coning_model",))
     coning = document["coning_model"]
     if coning not in CONING_MODELS:
         raise AircraftDataError(f"coning_model = {coning!r} is not one of {list(CONING_MODELS)!r}")
-    values = {}
-    for section, quantities in _SECTIONS.items():
-        entries = _load._check_section(document[section], quantities, section, required=True)
-        values |= {quantities[key].field: entry for key, entry in entries.items()}
     if values["root_cutout"].value >= values["tip_loss"].value:
         raise AircraftDataError("rotor.root_cutout must be inboard of rotor.tip_loss")
     del values["hinge_offset"]  # checked to be zero: the model has no offset term

@@ -14,8 +14,8 @@ from jaxtyping import Array, ArrayLike, Float
 
 from .. import units
 from .._validation import check_choice, check_range, is_concrete, refuse_if
-from ..aircraft._rotorcraft import Rotorcraft
-from ..performance._quasi_static import FORMS, QUASI_STATIC_ACCEL_LIMIT_G, quasi_static
+from ..aircraft import Rotorcraft
+from ..performance import FORMS, QUASI_STATIC_ACCEL_LIMIT_G, quasi_static
 from ._segments import Kinematics, Segment
 from ._trajectory import SegmentInterfaces, Trajectory
 from ._wind import STRATEGIES, Strategy, ground_from_air

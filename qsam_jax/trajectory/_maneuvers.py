@@ -22,7 +22,7 @@ from jaxtyping import Array, ArrayLike, Float
 
 from .. import units
 from .._validation import check_choice, check_range, is_concrete
-from ..aircraft._rotorcraft import Rotorcraft
+from ..aircraft import Rotorcraft
 from ..performance import (
     QUASI_STATIC_ACCEL_LIMIT_G,
     QUASI_STATIC_JERK_LIMIT_G_S,
