@@ -26,7 +26,6 @@ FT_MIN_PER_FT_S = 60.0
 RAD_PER_DEG = math.pi / 180.0
 RAD_S_PER_RPM = 2.0 * math.pi / 60.0
 LB_PER_N = 1.0 / 4.4482216152605  # avoirdupois pound-force, exact N
-KPA_PER_PSI = 6.894757293168
 STANDARD_PRESSURE_KPA = 101.325
 ZERO_CELSIUS_K = 273.15
 
@@ -54,11 +53,6 @@ def rad_to_deg(angle_rad):
     return angle_rad / RAD_PER_DEG
 
 
-def rpm_to_rad_s(rpm):
-    """Revolutions per minute to rad/s."""
-    return rpm * RAD_S_PER_RPM
-
-
 def g_to_ft_s2(accel_g):
     """Acceleration in g (the seed's g = 32.2 ft/s^2) to ft/s^2."""
     return accel_g * GRAVITY_FT_S2
@@ -72,21 +66,6 @@ def ft_s2_to_g(accel_ft_s2):
 def ft_s_to_ft_min(v_ft_s):
     """ft/s to ft/min (rates of sink)."""
     return v_ft_s * FT_MIN_PER_FT_S
-
-
-def m_to_ft(x_m):
-    """Metres to feet."""
-    return x_m * FT_PER_M
-
-
-def ft_to_m(x_ft):
-    """Feet to metres."""
-    return x_ft * M_PER_FT
-
-
-def celsius_to_kelvin(t_c):
-    """Degrees Celsius to kelvin."""
-    return t_c + ZERO_CELSIUS_K
 
 
 def db_to_energy(level_db):
