@@ -1,11 +1,14 @@
-"""Quasi-static rotor performance: inflow (Ch. 2.1), tip-path-plane force balances (Ch. 3.2), eq 5.1."""
+"""Quasi-static rotor performance: inflow (Ch. 2.1), tip-path-plane force balances (Ch. 3.2), eq 5.1,
+the Appendix-A trim and the lower-order flight models of slow maneuvers (section 3.3)."""
 
 from ._flight_models import (
     CONTROL_KINDS,
+    AbstractBladeElementModel,
     AbstractControls,
     AbstractLongitudinalModel,
     EffectiveControls,
     FirstOrderModel,
+    FlightRates,
     ForwardProblem,
     FourthOrderModel,
     LONGITUDINAL_MODELS,
@@ -60,12 +63,14 @@ from ._trim import TrimState, trim
 from ._trim_parameters import TrimParameters, available_trim_parameters, load_trim_parameters
 
 __all__ = [
+    "AbstractBladeElementModel",
     "AbstractControls",
     "AbstractLongitudinalModel",
     "CONTROL_KINDS",
     "EffectiveControls",
     "FORMS",
     "FirstOrderModel",
+    "FlightRates",
     "ForwardProblem",
     "FourthOrderModel",
     "LONGITUDINAL_MODELS",
