@@ -32,10 +32,10 @@ from ._inflow import (
     level_induced_velocity,
     momentum_inflow,
     wake_skew_angle,
+    zero_effective_inflow_alpha,
     zero_effective_inflow_alpha_linearised,
 )
 from ._quasi_static import (
-    FORMS,
     QUASI_STATIC_ACCEL_LIMIT_G,
     QUASI_STATIC_JERK_LIMIT_G_S,
     QuasiStaticState,
@@ -51,8 +51,10 @@ from ._simulation import (
     time_integration,
 )
 from ._tip_path_plane import (
+    FORMS,
     drag_over_weight,
     effective_flight_path_angle,
+    flight_path_angle,
     rate_of_sink_ft_min,
     tip_path_plane_exact,
     tip_path_plane_pitch_attitude,
@@ -96,6 +98,7 @@ __all__ = [
     "effective_inflow",
     "effective_inflow_angle",
     "effective_inflow_angle_high_speed",
+    "flight_path_angle",
     "hover_induced_velocity_squared",
     "induced_velocity",
     "inverse_simulation",
@@ -115,5 +118,6 @@ __all__ = [
     "time_integration",
     "trim",
     "wake_skew_angle",
+    "zero_effective_inflow_alpha",
     "zero_effective_inflow_alpha_linearised",
 ]

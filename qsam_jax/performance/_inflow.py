@@ -11,7 +11,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, ArrayLike, Float
 
-
+from .._validation import check_range
 
 
 def hover_induced_velocity_squared(thrust_lb, disk_area_ft2, density_slug_ft3) -> Float[Array, "..."]:
@@ -177,6 +177,33 @@ def zero_effective_inflow_alpha_linearised(airspeed_ft_s, vh2, k) -> Float[Array
         0 = -k v_I0 + V alpha f_lambda   =>   alpha = k v_I0 / (V f_lambda)
     """
     return k * level_induced_velocity(airspeed_ft_s, vh2) / (airspeed_ft_s * inflow_factor(airspeed_ft_s, vh2, k))
+
+
+def zero_effective_inflow_alpha(mu: ArrayLike, thrust_coefficient: ArrayLike, k: ArrayLike) -> Float[Array, "..."]:
+    """alpha_TPP (rad) where the effective inflow lambda' = -k v_I + V sin(alpha_TPP) vanishes (eq 2.11),
+    exactly, with momentum theory's v_I (eq 2.7) at advance ratio mu = V cos(alpha_TPP) / (Omega R).
+
+    At lambda' = 0, V sin(alpha) = k v_I and the inflow is lambda = V sin(alpha) - v_I =
+    (k - 1) v_I, so eq 2.7, v_I = v_h^2 / sqrt((mu Omega R)^2 + lambda^2), is a quadratic in
+    v_I^2. In tip-speed units (v_h^2 = C_T / 2) its positive root, written without
+    cancellation (`level_induced_velocity` is the case |k - 1| = 1), and the angle are
+
+        v_I / (Omega R) = sqrt(2) (C_T / 2) / sqrt(sqrt(mu^4 + (k - 1)^2 C_T^2) + mu^2),
+        tan(alpha_TPP) = k v_I / (mu Omega R)
+
+    so alpha_TPP depends on mu, C_T and k alone, and lies in (0, pi/2). The seed correlates this
+    line with the peak of P_av (Fig. 2.9c with k = 0.7, Fig. 5.6-5.7 with k = 0.6);
+    `zero_effective_inflow_alpha_linearised` is its linearisation about alpha = 0 (eq 2.12-2.13).
+    Arguments broadcast. **Raises:** `ValueError` unless mu > 0, C_T > 0 and k > 0 (at run
+    time under `jit`).
+    """
+    mu = check_range("mu", mu, 0.0, None, lower_inclusive=False)
+    thrust_coefficient = check_range("thrust_coefficient", thrust_coefficient, 0.0, None, lower_inclusive=False)
+    k = check_range("k", k, 0.0, None, lower_inclusive=False)
+    mu2 = jnp.asarray(mu) ** 2
+    root = jnp.sqrt(jnp.sqrt(mu2**2 + ((k - 1.0) * thrust_coefficient) ** 2) + mu2)
+    induced = jnp.sqrt(2.0) * (0.5 * thrust_coefficient) / root
+    return jnp.arctan2(k * induced, mu)
 
 
 def effective_inflow_angle_high_speed(

@@ -18,8 +18,8 @@ from .. import units
 from .._validation import check_choice, check_range
 from ..aircraft import Rotorcraft
 from . import _inflow, _tip_path_plane
+from ._tip_path_plane import FORMS
 
-FORMS = ("small-angle", "exact")
 QUASI_STATIC_ACCEL_LIMIT_G = 0.1  # |dV/dt| bound of section 5.1.1
 QUASI_STATIC_JERK_LIMIT_G_S = 0.01  # |d2V/dt2| bound of section 5.1.1
 

@@ -10,6 +10,9 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import units
+from .._validation import check_choice, refuse_if
+
+FORMS = ("small-angle", "exact")  # of the force balances: eq 3.20 / 5.1, or eq 3.9-3.10 as they stand
 
 
 def drag_over_weight(airspeed_ft_s, flat_plate_area_ft2, weight_lb, density_slug_ft3) -> Float[Array, "..."]:
@@ -73,3 +76,28 @@ def tip_path_plane_pitch_rate(dalpha_level_dv, accel_ft_s2, jerk_ft_s3) -> Float
 def rate_of_sink_ft_min(airspeed_ft_s, gamma) -> Float[Array, "..."]:
     """R/S = -V sin(gamma) in ft/min, positive in descent (the seed's 700 ft/min ridge, Fig. 5.6b)."""
     return units.ft_s_to_ft_min(airspeed_ft_s * jnp.sin(-gamma)) + 0.0  # + 0.0: level flight reads 0, not -0
+
+
+def flight_path_angle(alpha_tpp, mu, drag_coefficient, form: str = "small-angle") -> Float[Array, "..."]:
+    """gamma (rad) of the steady flight (dV/dt = 0, dgamma/dt = 0, L_EFF = 0) at (mu, alpha_TPP): eq 5.1 inverted.
+
+    - ``"small-angle"``: eq 5.1, alpha_TPP = -k_d mu^2 - gamma (mu = V / (Omega R), T = W),
+      the seed's Q-SAM relation, so gamma = -alpha_TPP - k_d mu^2. With dV/dt != 0 the same
+      relation gives the effective flight path angle gamma + (dV/dt) / g (eq 3.21) instead.
+    - ``"exact"``: the force balances eq 3.9-3.10, (T/W) sin(alpha) = -D/W - sin(gamma),
+      (T/W) cos(alpha) = cos(gamma), give sin(gamma + alpha) = -(D/W) cos(alpha), with
+      D/W = k_d (V / (Omega R))^2 and V = mu Omega R / cos(alpha) (eq 2.22).
+
+    `drag_coefficient` is k_d = rho (Omega R)^2 f / (2 W) (eq 5.1; `SphereDatabase.drag_coefficient`).
+    Arguments broadcast. **Raises:** `ValueError` for an unknown `form`, and in the exact form
+    where (D/W) cos(alpha) > 1: no steady flight has that much drag (at run time under `jit`).
+    """
+    check_choice("form", form, FORMS)
+    alpha_tpp, mu = jnp.asarray(alpha_tpp), jnp.asarray(mu)
+    if form == "small-angle":
+        return -alpha_tpp - drag_coefficient * mu**2
+    sine = drag_coefficient * (mu / jnp.cos(alpha_tpp)) ** 2 * jnp.cos(alpha_tpp)  # -sin(gamma + alpha)
+    sine = refuse_if(
+        sine, jnp.any(sine > 1.0), "flight_path_angle: drag over weight D/W cos(alpha_TPP) > 1, no steady flight"
+    )
+    return -alpha_tpp - jnp.arcsin(sine)

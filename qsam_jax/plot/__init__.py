@@ -29,11 +29,9 @@ from ._spheres import (
     average_power_map,
     average_power_ordinate,
     equal_area_projection,
-    flight_path_angle,
     intersection_loci,
     sphere_map,
     sphere_maps,
-    zero_effective_inflow_alpha,
 )
 from ._trajectory import maneuver_history, trajectory_profile
 from ._wind import wind_strategy1_parameters, wind_strategy2_parameters
@@ -43,7 +41,6 @@ __all__ = [
     "average_power_ordinate",
     "effective_inflow_angle_map",
     "equal_area_projection",
-    "flight_path_angle",
     "intersection_loci",
     "maneuver_history",
     "maneuver_simulation",
@@ -58,5 +55,4 @@ __all__ = [
     "trim_sweep",
     "wind_strategy1_parameters",
     "wind_strategy2_parameters",
-    "zero_effective_inflow_alpha",
 ]

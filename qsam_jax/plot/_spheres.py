@@ -18,9 +18,10 @@ equal areas of the map are equal areas of the sphere and, since the levels are d
 area, a hotspot's size on the map is its share of P_av.
 
 **P_av maps.** Over (mu, alpha_TPP), the database's own grid, and re-plotted over (mu, R/S),
-(mu, gamma) and the inflow angles by the steady quasi-static relations (`flight_path_angle`,
-section 5.1.2: "if acceleration parallel to the flight path is assumed to be zero, then the
-choice of flight path angle or rate of sink uniquely determines the steady performance-state").
+(mu, gamma) and the inflow angles by the steady quasi-static relations
+(`qsam_jax.performance.flight_path_angle`, section 5.1.2: "if acceleration parallel to the
+flight path is assumed to be zero, then the choice of flight path angle or rate of sink
+uniquely determines the steady performance-state").
 """
 
 from __future__ import annotations
@@ -38,8 +39,10 @@ from ._style import as_numpy, new_figure
 
 PROJECTIONS = ("hammer", "sinusoidal")
 ORDINATES = ("alpha_tpp", "rate_of_sink", "gamma", "inflow_angle", "effective_inflow_angle")
-FORMS = ("small-angle", "exact")
 
+# The zero effective-inflow line is drawn up to this alpha_TPP (rad, 23 deg): at low mu it climbs
+# steeply out of any sphere grid.
+_ZERO_INFLOW_LINE_TOP = 0.4
 _ORDINATE_LABELS = {
     "alpha_tpp": r"tip-path-plane angle $\alpha_{TPP}$ (deg)",
     "rate_of_sink": "rate of sink R/S (ft/min)",
@@ -234,25 +237,6 @@ def sphere_map(
 # --- P_av over the flight state ---------------------------------------------------------------
 
 
-def flight_path_angle(alpha_tpp, mu, drag_coefficient, form: str = "small-angle"):
-    """gamma (rad) of the steady (dV/dt = 0, dgamma/dt = 0, L_EFF = 0) flight at (mu, alpha_TPP).
-
-    - ``"small-angle"``: eq 5.1, alpha_TPP = -k_d mu^2 - gamma (mu = V / (Omega R), T = W),
-      the seed's Q-SAM relation, so gamma = -alpha_TPP - k_d mu^2.
-    - ``"exact"``: the force balances eq 3.9-3.10, (T/W) sin(alpha) = -D/W - sin(gamma),
-      (T/W) cos(alpha) = cos(gamma), give sin(gamma + alpha) = -(D/W) cos(alpha), with
-      D/W = k_d (V / (Omega R))^2 and V = mu Omega R / cos(alpha) (eq 2.22).
-
-    `drag_coefficient` is k_d = rho (Omega R)^2 f / (2 W) (eq 5.1; `SphereDatabase.drag_coefficient`).
-    """
-    check_choice("form", form, FORMS)
-    alpha_tpp, mu = np.asarray(alpha_tpp, dtype=float), np.asarray(mu, dtype=float)
-    if form == "small-angle":
-        return -alpha_tpp - drag_coefficient * mu**2
-    drag = drag_coefficient * (mu / np.cos(alpha_tpp)) ** 2
-    return -alpha_tpp - np.arcsin(drag * np.cos(alpha_tpp))
-
-
 def _momentum_state(mu, alpha_tpp, thrust_coefficient, tip_speed_ft_s):
     """(V, lambda, v_I) ft/s of momentum theory (eq 2.7) at (mu, alpha_TPP), non-dimensionally.
 
@@ -262,30 +246,6 @@ def _momentum_state(mu, alpha_tpp, thrust_coefficient, tip_speed_ft_s):
     thrust = thrust_coefficient * tip_speed_ft_s**2
     inflow = as_numpy(performance.momentum_inflow(airspeed, alpha_tpp, thrust, 1.0, 1.0))
     return airspeed, inflow, airspeed * np.sin(alpha_tpp) - inflow
-
-
-def zero_effective_inflow_alpha(mu, k, thrust_coefficient, tip_speed_ft_s, alpha_range=(-0.2, 0.4)):
-    """alpha_TPP (rad) where the effective inflow lambda' = -k v_I + V sin(alpha_TPP) vanishes (eq 2.11).
-
-    Solved exactly with momentum theory's v_I (eq 2.7) by bisection over `alpha_range`, at each
-    mu; the seed correlates this line with the peak of P_av (Fig. 2.9c with k = 0.7, Fig. 5.6-5.7
-    with k = 0.6). NaN where it has no root in the range.
-    """
-    mu = np.atleast_1d(np.asarray(mu, dtype=float))
-    lo = np.full(mu.shape, alpha_range[0])
-    hi = np.full(mu.shape, alpha_range[1])
-
-    def effective(alpha):
-        airspeed, _, induced = _momentum_state(mu, alpha, thrust_coefficient, tip_speed_ft_s)
-        return -k * induced + airspeed * np.sin(alpha)
-
-    f_lo = effective(lo)
-    bracketed = (f_lo < 0) & (effective(hi) > 0)
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        below = effective(mid) < 0
-        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
-    return np.where(bracketed, 0.5 * (lo + hi), np.nan)
 
 
 def _database_constants(db: SphereDatabase) -> tuple[float, float, float]:
@@ -300,7 +260,7 @@ def average_power_ordinate(
     """The value of `ordinate` at each (mu, alpha_TPP) node of `db`, (n_mu, n_alpha), in display units.
 
     ``"alpha_tpp"`` and the angles in deg, ``"rate_of_sink"`` R/S = -V sin(gamma) in ft/min.
-    gamma and R/S use `flight_path_angle` (`form`) and need the database's k_d; the inflow
+    gamma and R/S use `performance.flight_path_angle` (`form`) and need the database's k_d; the inflow
     angles chi' = atan(lambda / (V cos alpha)) (eq 2.9) and chi'' (eq 2.11, 5.3, factor `k`) use
     momentum theory at its C_T and M_H. **Raises:** `ValueError` when the database lacks what
     the ordinate needs (made without an aircraft: C_T, M_H and k_d are NaN), or one with a C_T
@@ -318,7 +278,7 @@ def average_power_ordinate(
                 f"ordinate={ordinate!r} needs the database's drag_coefficient k_d and hover_tip_mach, which are "
                 "unknown (NaN): make the database with an aircraft, or pass them to SphereDatabase.from_arrays"
             )
-        gamma = flight_path_angle(alpha, mu, k_d, form)
+        gamma = as_numpy(performance.flight_path_angle(alpha, mu, k_d, form))
         if ordinate == "gamma":
             return np.rad2deg(gamma)
         airspeed = mu * tip_speed / (np.cos(alpha) if form == "exact" else 1.0)
@@ -354,8 +314,8 @@ def average_power_map(
       ``"gamma"`` (Fig. 5.6c), ``"inflow_angle"`` (Fig. 2.9b) or ``"effective_inflow_angle"``
       (Fig. 2.9c; needs `k`), each node moved to its value (`average_power_ordinate`).
     - `k`: if given, the zero effective-inflow line lambda' = 0 (eq 2.11) with this k is drawn
-      bold, mapped onto the ordinate (`zero_effective_inflow_alpha`): the seed's correlation.
-    - `form`: the steady relation from alpha_TPP to gamma and R/S (`flight_path_angle`).
+      bold, mapped onto the ordinate (`performance.zero_effective_inflow_alpha`): the seed's correlation.
+    - `form`: the steady relation from alpha_TPP to gamma and R/S (`performance.flight_path_angle`).
     - `level_step_db`: contour spacing.
     - `ax`: draw into this axes instead of a new figure.
 
@@ -385,7 +345,8 @@ def average_power_map(
     if k is not None:
         c_t, tip_speed, k_d = _database_constants(db)
         mu_line = np.linspace(float(db.mu[0]), float(db.mu[-1]), 60)
-        alpha_line = zero_effective_inflow_alpha(mu_line, k, c_t, tip_speed)
+        alpha_line = as_numpy(performance.zero_effective_inflow_alpha(mu_line, c_t, k))
+        alpha_line = np.where(alpha_line <= _ZERO_INFLOW_LINE_TOP, alpha_line, np.nan)
         y_line = _line_ordinate(ordinate, mu_line, alpha_line, c_t, tip_speed, k_d, form, k)
         ax.plot(mu_line, y_line, color="black", linewidth=2.5, label=rf"$\lambda' = 0$, k = {k:g} (eq 2.11)")
     ax.legend(fontsize=8, loc="best")
@@ -401,7 +362,7 @@ def _line_ordinate(ordinate, mu, alpha, c_t, tip_speed, k_d, form, k):
     if ordinate == "alpha_tpp":
         return np.rad2deg(alpha)
     if ordinate in ("gamma", "rate_of_sink"):
-        gamma = flight_path_angle(alpha, mu, k_d, form)
+        gamma = as_numpy(performance.flight_path_angle(alpha, mu, k_d, form))
         if ordinate == "gamma":
             return np.rad2deg(gamma)
         airspeed = mu * tip_speed / (np.cos(alpha) if form == "exact" else 1.0)

@@ -20,6 +20,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Bool, Float, Int
 
 from .._validation import check_finite, check_range, is_concrete, refuse_if
+from ..performance import flight_path_angle
 from ._power import energy_sum_db
 
 METHODS = ("bilinear", "gamma-effective")
@@ -111,7 +112,7 @@ def gamma_effective(
     grid: clipped onto it if `clamp`, else for the caller to refuse.
     """
     i0, i1, s = _bracket(mu_grid, mu)
-    gamma_eff = -alpha_tpp - drag_coefficient * mu**2
+    gamma_eff = flight_path_angle(alpha_tpp, mu, drag_coefficient)
     crossing = -drag_coefficient * mu_grid[jnp.stack([i0, i1], axis=-1)] ** 2 - gamma_eff[..., None]
     outside = jnp.any((crossing < alpha_grid[0]) | (crossing > alpha_grid[-1]))
     if clamp:

@@ -91,6 +91,59 @@ def test_linearised_zero_effective_inflow_alpha_matches_the_exact_root(v):
     assert abs(lin - exact) < 0.5 * exact**2 + 1e-6
 
 
+MU = np.array([0.04, 0.08, 0.12, 0.165, 0.25, 0.35])
+C_T = 0.0054  # AH-1, Table 5.1
+
+
+@pytest.mark.parametrize("k", [0.6, 0.7, 1.0, 1.3])
+def test_zero_effective_inflow_alpha_zeroes_eq_2_11_with_the_momentum_inflow(k):
+    # The closed form against eq 2.7 solved numerically (bisection) at the angle it gives:
+    # lambda' = -k v_I + V sin(alpha_TPP) = 0, with V = mu Omega R / cos(alpha_TPP) (eq 2.22).
+    tip_speed = 747.0
+    alpha = np.asarray(perf.zero_effective_inflow_alpha(MU, C_T, k))
+    v = MU * tip_speed / np.cos(alpha)
+    thrust = C_T * RHO * AREA * tip_speed**2
+    v_i = perf.induced_velocity(perf.momentum_inflow(v, alpha, thrust, AREA, RHO), v, alpha)
+    np.testing.assert_allclose(perf.effective_inflow(v_i, v, alpha, k) / tip_speed, 0.0, atol=1e-14)
+    assert np.all((alpha > 0) & (alpha < np.pi / 2)) and np.all(np.diff(alpha) < 0)  # lower as mu rises
+
+
+def test_zero_effective_inflow_alpha_with_uniform_inflow_is_glauert():
+    # k = 1: lambda' = lambda = 0, so v_I = v_h^2 / (V cos alpha) = (C_T / 2 mu) Omega R and
+    # tan(alpha_TPP) = C_T / (2 mu^2).
+    np.testing.assert_allclose(perf.zero_effective_inflow_alpha(MU, C_T, 1.0), np.arctan(C_T / (2 * MU**2)), rtol=1e-14)
+
+
+def test_zero_effective_inflow_alpha_tends_to_the_linearised_root_at_high_speed():
+    # Eq 2.12-2.13 linearise about alpha = 0 (mu = V): the two differ by O(alpha^2).
+    k, tip_speed = 0.6, 747.0
+    vh2 = C_T * tip_speed**2 / 2
+    exact = np.asarray(perf.zero_effective_inflow_alpha(MU, C_T, k))
+    lin = np.asarray(perf.zero_effective_inflow_alpha_linearised(MU * tip_speed, vh2, k))
+    fast = MU >= 0.12
+    assert np.all(np.abs(lin - exact)[fast] < 0.5 * exact[fast] ** 2)
+
+
+@pytest.mark.parametrize("argnum", [0, 1, 2])
+def test_zero_effective_inflow_alpha_gradients_match_finite_differences(argnum):
+    x0 = [0.12, C_T, 0.6]
+
+    def fn(x):
+        args = list(x0)
+        args[argnum] = x
+        return perf.zero_effective_inflow_alpha(*args)
+
+    assert_grad_matches_fd(fn, jnp.asarray(x0[argnum]), rtol=1e-7)
+
+
+def test_zero_effective_inflow_alpha_refuses_what_has_no_forward_flight():
+    for args, name in [((0.0, C_T, 0.6), "mu"), ((0.1, -C_T, 0.6), "thrust_coefficient"), ((0.1, C_T, 0.0), "k")]:
+        with pytest.raises(ValueError, match=name):
+            perf.zero_effective_inflow_alpha(*args)
+    with pytest.raises(Exception, match="mu"):
+        jax.block_until_ready(jax.jit(perf.zero_effective_inflow_alpha)(jnp.asarray(np.nan), C_T, 0.6))
+
+
 def test_wake_skew_is_zero_in_hover_right_angle_for_zero_inflow_and_obtuse_in_upflow():
     assert float(perf.wake_skew_angle(-VH, 0.0, 0.0)) == pytest.approx(0.0)
     assert float(perf.wake_skew_angle(0.0, 100.0, 0.0)) == pytest.approx(np.pi / 2)

@@ -1,11 +1,14 @@
 """Facts about the longitudinal force balances of section 3.2 (eq 3.9-3.10, 3.13, 3.20-3.23, 3.27)."""
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
+import qsam_jax as qs
 from qsam_jax import performance as perf
 from qsam_jax import units
+from tests.helpers import assert_grad_matches_fd
 
 G = units.GRAVITY_FT_S2
 
@@ -91,3 +94,59 @@ def test_rate_of_sink_is_positive_in_descent():
     gamma = -np.arcsin(700.0 / 60.0 / v)
     np.testing.assert_allclose(perf.rate_of_sink_ft_min(v, gamma), 700.0, rtol=1e-13)
     assert float(jnp.rad2deg(gamma)) == pytest.approx(-5.43, abs=0.01)
+
+
+# --- eq 5.1 inverted: the flight path angle of the steady state at (mu, alpha_TPP) -----------------
+
+TIP_SPEED, FLAT_PLATE, WEIGHT, RHO = 747.0, 14.0, 10600.0, units.AIR_DENSITY_SLUG_FT3  # AH-1, Table 5.1
+K_D = RHO * TIP_SPEED**2 * FLAT_PLATE / (2 * WEIGHT)  # eq 5.1's k_d = rho (Omega R)^2 f / (2 W)
+
+
+@pytest.mark.parametrize("v", [60.0, 123.0, 200.0])
+@pytest.mark.parametrize("gamma_deg", [-9.0, -6.0, 0.0, 3.0])
+def test_flight_path_angle_inverts_the_force_balances_in_both_forms(v, gamma_deg):
+    gamma = np.deg2rad(gamma_deg)
+    dw = perf.drag_over_weight(v, FLAT_PLATE, WEIGHT, RHO)  # k_d (V / Omega R)^2
+    # Small angles: eq 5.1 / 3.20 at T = W, mu = V / (Omega R).
+    alpha, _ = perf.tip_path_plane_small_angle(dw, gamma, 0.0, v)
+    np.testing.assert_allclose(perf.flight_path_angle(alpha, v / TIP_SPEED, K_D), gamma, rtol=1e-12, atol=1e-15)
+    # Exact: eq 3.9-3.10 solved for alpha_TPP, mu = V cos(alpha_TPP) / (Omega R) (eq 2.22).
+    alpha, _ = perf.tip_path_plane_exact(dw, gamma, 0.0, v)
+    mu = v * np.cos(alpha) / TIP_SPEED
+    np.testing.assert_allclose(perf.flight_path_angle(alpha, mu, K_D, "exact"), gamma, rtol=1e-12, atol=1e-15)
+
+
+def test_ah1_level_flight_at_73_kt_is_alpha_minus_1_37_deg():
+    # Section 5.1.2: the AH-1 flies level at 73 kt (mu = 0.165) at alpha_TPP = -1.37 deg.
+    ac = qs.aircraft.load("AH-1")
+    k_d = float(RHO * ac.tip_speed_ft_s**2 * ac.flat_plate_area_ft2 / (2 * ac.weight_lb))
+    gamma = perf.flight_path_angle(np.deg2rad(-1.37), 0.165, k_d)
+    np.testing.assert_allclose(gamma, 0.0, atol=np.deg2rad(0.01))
+
+
+@pytest.mark.parametrize("form", ["small-angle", "exact"])
+@pytest.mark.parametrize("argnum", [0, 1, 2])
+def test_flight_path_angle_gradients_match_finite_differences(form, argnum):
+    x0 = [np.deg2rad(3.0), 0.2, K_D]
+
+    def fn(x):
+        args = list(x0)
+        args[argnum] = x
+        return perf.flight_path_angle(*args, form)
+
+    assert_grad_matches_fd(fn, jnp.asarray(x0[argnum]), rtol=1e-7)
+
+
+def test_flight_path_angle_is_jit_and_vmap_invariant_and_refuses_bad_input():
+    alpha, mu = jnp.deg2rad(jnp.linspace(-4.0, 8.0, 7)), jnp.linspace(0.05, 0.3, 7)
+    ref = perf.flight_path_angle(alpha, mu, K_D, "exact")
+    np.testing.assert_allclose(jax.jit(perf.flight_path_angle, static_argnums=3)(alpha, mu, K_D, "exact"), ref, rtol=1e-15)
+    np.testing.assert_allclose(jax.vmap(lambda a, m: perf.flight_path_angle(a, m, K_D, "exact"))(alpha, mu), ref, rtol=1e-15)
+    with pytest.raises(ValueError, match="form"):
+        perf.flight_path_angle(0.0, 0.1, K_D, "small")
+    # More drag than weight has no steady flight: refused, now and at run time under jit.
+    with pytest.raises(ValueError, match="D/W"):
+        perf.flight_path_angle(0.0, 3.0, K_D, "exact")
+    with pytest.raises(Exception, match="D/W"):
+        jax.block_until_ready(jax.jit(lambda m: perf.flight_path_angle(0.0, m, K_D, "exact"))(jnp.asarray(3.0)))
+

@@ -147,10 +147,10 @@ def test_rate_of_sink_and_flight_path_angle_follow_the_steady_quasi_static_relat
     np.testing.assert_allclose(gamma, np.rad2deg(-alpha - drag), rtol=1e-9)
     np.testing.assert_allclose(rate, -60.0 * speed * np.sin(-alpha - drag), rtol=1e-9)
     # AH-1 level flight at 73 kt (mu = 0.165) is alpha_TPP = -1.37 deg (section 5.1.2):
-    np.testing.assert_allclose(qs.plot.flight_path_angle(np.deg2rad(-1.37), 0.165, float(db.drag_coefficient)), 0.0,
+    np.testing.assert_allclose(qs.performance.flight_path_angle(np.deg2rad(-1.37), 0.165, float(db.drag_coefficient)), 0.0,
                                atol=np.deg2rad(0.01))
     # The exact balances differ from the small-angle form only at second order.
-    exact = qs.plot.flight_path_angle(alpha, mu, float(db.drag_coefficient), "exact")
+    exact = qs.performance.flight_path_angle(alpha, mu, float(db.drag_coefficient), "exact")
     np.testing.assert_allclose(exact, np.deg2rad(gamma), atol=np.deg2rad(0.05))
     fig = qs.plot.average_power_map(db, "rate_of_sink")
     assert "R/S" in fig.axes[0].get_ylabel()
@@ -159,8 +159,7 @@ def test_rate_of_sink_and_flight_path_angle_follow_the_steady_quasi_static_relat
 
 def test_zero_effective_inflow_line_solves_eq_2_11():
     db = database()
-    c_t, tip_speed = float(AH1.thrust_coefficient()), float(AH1.tip_speed_ft_s)
-    alpha = qs.plot.zero_effective_inflow_alpha(MU, 0.6, c_t, tip_speed)
+    alpha = np.asarray(qs.performance.zero_effective_inflow_alpha(MU, float(AH1.thrust_coefficient()), 0.6))
     state = qs.source.operating_state(AH1, MU, alpha)
     residual = -0.6 * state.induced_velocity_ft_s + state.airspeed_ft_s * np.sin(alpha)  # lambda' (eq 2.11)
     np.testing.assert_allclose(residual, 0.0, atol=1e-9)
