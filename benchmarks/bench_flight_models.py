@@ -223,11 +223,11 @@ def scipy_forward(order, k, controls, ac, p):
 def main():
     os.environ.setdefault("XLA_FLAGS", "--xla_cpu_experimental_ynn_fusion_type=")
     import jax
+    import jax.numpy as jnp
     import numpy as np
 
     jax.config.update("jax_enable_x64", True)
     import qsam_jax as qs
-    from qsam_jax.performance import _simulation
 
     P = qs.performance
     ac = qs.aircraft.load("Bell206B")
@@ -239,14 +239,15 @@ def main():
     )
     numeric = (f for f in params.__dataclass_fields__ if f not in ("name", "coning", "sources"))
     p_np = {field: float(getattr(params, field)) for field in numeric}
-    ac_arrays, params_arrays = _simulation._arrays(ac, params)
+    # Every leaf a float64 array, as inverse_simulation passes them to the model.
+    ac_arrays, params_arrays = jax.tree.map(lambda leaf: jnp.asarray(leaf, dtype=jnp.float64), (ac, params))
 
     print(f"lower-order flight models, Bell 206B, float64, {os.cpu_count()} CPUs; medians, seconds")
     header = ("maneuver", "model", "way", "entry", "core", "scipy", "scipy/entry", "scipy/core")
     print("{:<18} {:<6} {:<8} {:>8} {:>8} {:>8} {:>11} {:>10}  check".format(*header))
     for name in MANEUVERS:
         man = qs.trajectory.maneuver(name)
-        times = _simulation._times(ac_arrays, man, None, None)
+        times = man.times(dt=float(ac.revolution_period_s) / 2)  # inverse_simulation's grid: half a revolution
         kinematics = P.ManeuverKinematics.from_maneuver(man, times)
         k = {key: np.asarray(value) for key, value in dict(
             t=kinematics.time_s, v=kinematics.airspeed_ft_s, gamma=kinematics.gamma,
