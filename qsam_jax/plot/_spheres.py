@@ -81,7 +81,7 @@ def _periodic(psi: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def _overall_db(spl_db: np.ndarray, band_hz: np.ndarray, band: float | None) -> tuple[np.ndarray, str]:
     """The bands summed in energy (OASPL), or the one band nearest `band` Hz; and its name."""
     if band is None:
-        return 10 * np.log10(np.sum(10 ** (spl_db / 10), axis=-1)), "OASPL"
+        return as_numpy(units.energy_to_db(np.sum(as_numpy(units.db_to_energy(spl_db)), axis=-1))), "OASPL"
     k = int(np.argmin(np.abs(np.log(band_hz / band))))
     return spl_db[..., k], f"{band_hz[k]:.0f} Hz band"
 
