@@ -285,7 +285,12 @@ def check_document(
     name = _string(document["name"], "name")
     values = {}
     for section, quantities in sections.items():
-        entries = _check_section(document[section], quantities, section, required=True)
+        try:
+            entries = _check_section(document[section], quantities, section, required=True)
+        except AircraftDataError:
+            raise
+        except ValueError as error:  # check_range's, naming the entry
+            raise AircraftDataError(str(error)) from error
         values |= {quantities[key].field: entry for key, entry in entries.items()}
     return name, values
 

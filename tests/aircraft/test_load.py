@@ -522,3 +522,43 @@ def test_a_batch_of_weights_vmaps():
 
     expected = [_thrust_coefficient(float(w), 16.65, 394.0) for w in weights]
     np.testing.assert_allclose(jax.vmap(thrust_coefficient)(weights), expected, rtol=1e-13)
+
+
+# --- check_document: the layout other files of this kind (the trim parameters) are read with -----
+
+SECTIONS = {
+    "tail": {
+        "arm": aircraft.Quantity("tail_arm_ft", aircraft.LENGTH, 0.0, 100.0),
+        "area": aircraft.Quantity("tail_area_ft2", aircraft.AREA, 0.0, None, lower_inclusive=False),
+        "count": aircraft.Quantity("n_tails", aircraft.DIMENSIONLESS, 1, 2, integer=True),
+    }
+}
+
+
+def tail(arm=(300.0, "in"), area=(1.0, "m^2"), count=(1, "-")):
+    entries = {"arm": arm, "area": area, "count": count}
+    return {"tail": {key: {"value": v, "unit": u, "source": "test"} for key, (v, u) in entries.items()}}
+
+
+def test_check_document_converts_each_quantity_to_its_base_unit():
+    name, values = aircraft.check_document({"name": "X", "kind": "a", **tail()}, SECTIONS, required=("kind",))
+    assert name == "X"
+    assert values["tail_arm_ft"].value == pytest.approx(25.0, rel=1e-15)  # 300 in
+    assert values["tail_area_ft2"].value == pytest.approx(1.0 / 0.3048**2, rel=1e-15)  # 1 m^2
+    assert values["n_tails"].value == 1.0 and values["tail_arm_ft"].source == "300.0 in: test"
+
+
+@pytest.mark.parametrize(
+    "document, message",
+    [
+        ({"name": "X", **tail()}, "missing 'kind'"),
+        ({"name": "X", "kind": "a", "colour": "red", **tail()}, "unknown key.*'colour'"),
+        ({"name": "X", "kind": "a", **tail(arm=(101.0, "ft"))}, r"tail\.arm = 101.*\[0, 100\]"),
+        ({"name": "X", "kind": "a", **tail(area=(1.0, "acre"))}, r"tail\.area\.unit = 'acre'"),
+        ({"name": "X", "kind": "a", **tail(count=(1.5, "-"))}, r"tail\.count\.value must be an integer"),
+        ({"name": "", "kind": "a", **tail()}, "name must be a non-empty string"),
+    ],
+)
+def test_check_document_refuses_a_bad_document_naming_the_entry(document, message):
+    with pytest.raises(AircraftDataError, match=message):
+        aircraft.check_document(document, SECTIONS, required=("kind",))
