@@ -44,6 +44,14 @@ def output_file(*suffixes: str):
     return parse
 
 
+def output_folder(text: str) -> pathlib.Path:
+    """An argparse type: a folder to write into, made if missing; refused at once if it names a file."""
+    path = pathlib.Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a file, not a folder; name a folder (made if missing)")
+    return path
+
+
 def existing_file(text: str) -> pathlib.Path:
     """An argparse type: the path of a file that exists."""
     path = pathlib.Path(text)

@@ -24,7 +24,7 @@ import pathlib
 import numpy as np
 
 from .. import __version__, aircraft, ground, performance, plot, spheres, trajectory, units
-from . import _files, _map, _state, _trajectory
+from . import _args, _files, _map, _state, _trajectory
 
 DEMO_AIRCRAFT = "AH-1"
 
@@ -75,7 +75,7 @@ def add_parser(subparsers) -> None:
         description=__doc__.split("\n\n")[0] + " Files are written atomically; summary.json comes last.",
     )
     parser.add_argument(
-        "--out", type=pathlib.Path, required=True, metavar="DIR", help="output directory (created if missing)"
+        "--out", type=_args.output_folder, required=True, metavar="DIR", help="output directory (created if missing)"
     )
     parser.set_defaults(run=run)
 
@@ -130,12 +130,10 @@ def _figures(ac: aircraft.Rotorcraft, approaches: dict, history, out: pathlib.Pa
     return list(figures)
 
 
+@_files.with_output_folder
 def run(args: argparse.Namespace) -> int:
     """Run the available stages, report each, and write `summary.json` last."""
     out = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    # Until this run completes, no summary: an old one beside new files would claim they are complete.
-    (out / "summary.json").unlink(missing_ok=True)
 
     ac = aircraft.load(DEMO_AIRCRAFT)
     print(f"ran      aircraft: built-in {ac!r}")

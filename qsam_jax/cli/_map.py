@@ -104,7 +104,7 @@ def add_parser(subparsers) -> None:
         help="sphere database (qsam spheres build); default: the cached small AH-1 database, built on first use",
     )
     parser.add_argument(
-        "--out", type=pathlib.Path, required=True, metavar="DIR", help="output directory (created if missing)"
+        "--out", type=_args.output_folder, required=True, metavar="DIR", help="output directory (created if missing)"
     )
     parser.add_argument("--no-plots", action="store_true", help="write the netCDF files and summary only")
     parser.set_defaults(run=run)
@@ -142,7 +142,7 @@ class MapSpec:
     def __init__(self, path: pathlib.Path, document: dict):
         self.path = path
         mapping = {name: document.pop(name) for name in MAP_TABLES if name in document}
-        self.aircraft, self.segments, self.options = _spec._parse(document, path.parent)
+        self.aircraft, self.segments, self.options = _spec._parse(document, path.parent, MAP_TABLES)
         self.atmosphere = _table_values(mapping.get("atmosphere", {}), ATMOSPHERE, "atmosphere")
         self.noise = _table_values(mapping.get("noise", {}), NOISE, "noise")
         has_plane = "plane" in mapping or "observer" not in mapping
@@ -276,8 +276,6 @@ def write_ground_noise(
     start = time.perf_counter()
     histories = ground.map_noise(db, traj, listed, n_time=n_time, **options)  # refuses bad input first
     history_s = time.perf_counter() - start
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").unlink(missing_ok=True)  # until this run completes, no summary
     if plane is not None:
         start = time.perf_counter()
         noise = ground.map_noise(db, traj, plane, n_time=None, **options)
@@ -400,8 +398,10 @@ def _precheck(spec: MapSpec) -> None:
         check_wind_below_held_speeds(spec, wind_kt)
 
 
+@_files.with_output_folder
 def run(args: argparse.Namespace) -> int:
     """Check the spec, build the trajectory, map it, write the files, summary.json last."""
+    out = args.out
     spec = read_map_spec(args.spec)
     _precheck(spec)
     plane, listed = _observers(spec)
@@ -410,9 +410,8 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise _spec.SpecError(f"{spec.path}: {error}") from error
     db = database(args.db, spec.aircraft.name)
-    out = args.out
     # map_noise refuses a trajectory off the database's grid, bands the absorption cannot take and
-    # a wind at or above the airspeed before it maps anything; the folder is made after that.
+    # a wind at or above the airspeed before it maps anything.
     entry = write_ground_noise(
         out, "", db, traj, plane, listed, map_options(spec.atmosphere, spec.noise), n_time=spec.noise["n_time"],
         title=args.spec.stem, plots=not args.no_plots,

@@ -68,7 +68,7 @@ def add_parser(subparsers) -> None:
     grid = "A:B:N, a comma list or one value (default {})"
     sweep.add_argument("--airspeed-kt", type=_args.number_list, default="40:100:13", help=grid.format("40:100:13"))
     sweep.add_argument("--gamma-deg", type=_args.number_list, default="0,-6,-12", help=grid.format("0,-6,-12"))
-    sweep.add_argument("--out", type=pathlib.Path, required=True, metavar="DIR", help=OUT_HELP)
+    sweep.add_argument("--out", type=_args.output_folder, required=True, metavar="DIR", help=OUT_HELP)
     sweep.set_defaults(run=run_trim)
 
     man = commands.add_parser(
@@ -108,14 +108,8 @@ def add_parser(subparsers) -> None:
     man.add_argument(
         "--allow-beyond-quasi-static", action="store_true", help="simulate past |dV/dt| <= 0.1 g, |d2V/dt2| <= 0.01 g/s"
     )
-    man.add_argument("--out", type=pathlib.Path, required=True, metavar="DIR", help=OUT_HELP)
+    man.add_argument("--out", type=_args.output_folder, required=True, metavar="DIR", help=OUT_HELP)
     man.set_defaults(run=run_maneuver)
-
-
-def _fresh(out: pathlib.Path) -> None:
-    """Make `out`, and drop a summary an earlier run left: until this run ends, none claims completeness."""
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").unlink(missing_ok=True)
 
 
 # --- trim sweep -----------------------------------------------------------------------------------
@@ -155,13 +149,13 @@ def trim_dataset(state: performance.TrimState, airspeed_kt, gamma_deg, ac: aircr
     return xr.Dataset(variables, coords=coords, attrs={"aircraft": ac.name, "model": "Appendix-A longitudinal trim"})
 
 
+@_files.with_output_folder
 def run_trim(args: argparse.Namespace) -> int:
     """Trim over the grid; write trim.nc and trim.png."""
     airspeed_kt = _args.check_airspeed_kt("--airspeed-kt", args.airspeed_kt)
     gamma_deg = _args.check_gamma_deg("--gamma-deg", args.gamma_deg)
     ac = aircraft.load(args.aircraft)
     state = performance.trim(ac, units.kt_to_ft_s(airspeed_kt)[:, None], units.deg_to_rad(gamma_deg)[None, :])
-    _fresh(args.out)
     _files.write_dataset(args.out / "trim.nc", trim_dataset(state, airspeed_kt, gamma_deg, ac))
     _files.write_figure(args.out / "trim.png", plot.trim_sweep(state))
     grid = f"{airspeed_kt.size} airspeeds x {gamma_deg.size} flight path angles"
@@ -231,6 +225,7 @@ def _describe(ds: xr.Dataset, omega: float) -> dict:
     return summary
 
 
+@_files.with_output_folder
 def run_maneuver(args: argparse.Namespace) -> int:
     """Inverse simulation (and with --forward the round trip); files, then summary.json."""
     if args.dt is not None and args.points is not None:
@@ -265,7 +260,6 @@ def run_maneuver(args: argparse.Namespace) -> int:
         }
     summary["quasi_static"] = performance.quasi_static_report(ac, man, **grid)
 
-    _fresh(args.out)
     _files.write_dataset(args.out / "inverse.nc", inverse)
     _files.write_figure(args.out / "inverse.png", plot.maneuver_simulation(inverse))
     if forward is not None:

@@ -88,8 +88,12 @@ def _aircraft(value: Any, spec_dir: pathlib.Path) -> aircraft.Rotorcraft:
     return aircraft.load(beside_spec if beside_spec.is_file() else name)
 
 
-def _parse(document: dict, spec_dir: pathlib.Path) -> tuple[aircraft.Rotorcraft, list, dict]:
-    _check_keys(document, ("aircraft", "segment", *TOP_LEVEL), "the file")
+def _parse(
+    document: dict, spec_dir: pathlib.Path, other_tables: tuple[str, ...] = ()
+) -> tuple[aircraft.Rotorcraft, list, dict]:
+    """(aircraft, segments, build options) of a trajectory spec; `other_tables` are the tables a
+    command reads itself (taken out of `document` before), named among the allowed keys."""
+    _check_keys(document, ("aircraft", "segment", *TOP_LEVEL, *other_tables), "the file")
     if "aircraft" not in document:
         raise SpecError("the file is missing 'aircraft' (a built-in name such as \"AH-1\", or an aircraft TOML file)")
     tables = document.get("segment")
