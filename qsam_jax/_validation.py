@@ -39,6 +39,8 @@ def check_range(
 ):
     """Refuse NaN/inf and values outside [lower, upper]; return `value` (tied to the check in jit).
 
+    A value that is not numeric (a string, None, a bool) is refused with a `TypeError` naming `name`.
+
     The bound is inclusive unless the `*_inclusive` flag says otherwise. `units` is only
     used in the message.
     """
@@ -50,6 +52,11 @@ def check_range(
     unit = f" {units}" if units else ""
     if is_concrete(value):
         given = np.asarray(value)
+        if given.dtype.kind not in "iuf":  # "73" would convert quietly here, then fail deep inside JAX
+            raise TypeError(
+                f"{name} = {value!r} must be a number or an array of numbers{f' (in {units})' if units else ''}, "
+                f"not {type(value).__name__}"
+            )
         arr = given.astype(float)
         bad = ~np.isfinite(arr)
         if lower is not None:

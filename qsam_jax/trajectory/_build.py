@@ -78,12 +78,22 @@ def _check_segment(segment: Segment, index: int, allow_beyond_quasi_static: bool
 
 
 def _check_held_speed(name: str, speed, gamma, wind, strategy: Strategy):
-    """Refuse a held speed that is not positive, or (strategy 1) a headwind that stops the helicopter."""
+    """Refuse a held speed that is not positive, a headwind that stops the helicopter over the
+    ground (strategy 1), or a tailwind that leaves it no forward airspeed (strategy 2)."""
     speed = check_range(name, speed, 0.0, None, lower_inclusive=False, units="ft/s")
     if strategy == "airspeed":
         groundspeed, _ = ground_from_air(speed, gamma, wind)
         message = f"{name}: the ground speed (eq 5.9) is not positive, a headwind at least the airspeed"
         speed = refuse_if(speed, ~(groundspeed > 0), message)
+    else:
+        # eq 5.7: the air-relative velocity's horizontal part; at or below zero the flight path
+        # angle through the air is past -90 deg and no quasi-static state exists.
+        forward = wind + speed * jnp.cos(gamma)
+        message = (
+            f"{name}: the airspeed (eq 5.7) has no forward part, a tailwind (wind_kt < 0) at least the ground "
+            "speed; under strategy 'groundspeed' |wind_kt| must stay below the held ground speed"
+        )
+        speed = refuse_if(speed, ~(forward > 0), message)
     return speed
 
 
@@ -427,10 +437,20 @@ def approach(
     `final_airspeed_kt` to the end. The X-force device (`x_force_area_ft2`) is deployed on
     the descent, not in the level entry. Other keywords go to `build`.
 
+    `gamma_deg` must be negative: a level or climbing "approach" never reaches the landing point
+    and is refused (a `ValueError`, inside `jit` an `equinox.error_if` error).
+
     `approach(ac, -6.0, 93.0, decel_g=0.05)` is the seed's decelerating approach: descent
     from 1000 ft at x ~ 8500 ft, deceleration from x ~ 5200 ft, z ~ 650 ft, to 53 kt at
     x = 0, z = 105 ft.
     """
+    # The descent is aimed at the landing point: a level or climbing one never gets there, and the
+    # backward chaining would fly it along the ground (z = 0 throughout) instead of refusing.
+    gamma_deg = check_range(
+        "gamma_deg (an approach descends to the landing point; for level flight at an altitude, "
+        "build(ac, [Segment(0.0)], end_x_ft, end_z_ft=...))", gamma_deg, -90.0, 0.0,
+        lower_inclusive=False, upper_inclusive=False, units="deg",
+    )
     segments = [Segment(0.0), Segment(gamma_deg, x_force_area_ft2=x_force_area_ft2)]
     end_airspeed_kt = airspeed_kt
     if not (is_concrete(decel_g) and float(decel_g) == 0.0):

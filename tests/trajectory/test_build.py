@@ -334,3 +334,16 @@ def test_unknown_file_suffix_is_refused(decelerating, tmp_path):
     with pytest.raises(ValueError, match="suffix"):
         qs.trajectory.write_control_points(decelerating, tmp_path / "traj.txt")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("gamma_deg", [0.0, 3.0])
+def test_an_approach_that_does_not_descend_is_refused_not_flown_along_the_ground(ah1, gamma_deg):
+    # The descent is aimed at the landing point (z = 0 at x = -1000 ft): level or climbing, it never arrives.
+    with pytest.raises(ValueError, match=r"gamma_deg .*= [0-9.]+ deg is outside the valid range \(-90, 0\) deg"):
+        approach(ah1, gamma_deg, 73.0)
+
+
+def test_a_tailwind_as_fast_as_the_held_ground_speed_is_refused_naming_the_wind(ah1):
+    # Strategy 2 holds the ground speed: a 73 kt tailwind at 73 kt over the ground leaves no airspeed forward.
+    with pytest.raises(ValueError, match=r"end_airspeed_kt: the airspeed \(eq 5\.7\) has no forward part.*wind_kt"):
+        approach(ah1, -6.0, 73.0, wind_kt=-73.0, strategy="groundspeed")
