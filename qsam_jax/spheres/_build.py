@@ -26,6 +26,8 @@ import multiprocessing
 import os
 import pathlib
 import shutil
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from typing import Any, NamedTuple
@@ -123,10 +125,22 @@ def _where(manifest: dict, index: _parts.Index) -> str:
     )
 
 
-def _share_cores(threads: int) -> None:
-    """A spawned worker's OpenMP threads (the compiled Farassat kernel's): the cores split between
-    the workers, unless the user set OMP_NUM_THREADS; read when the kernel first loads, after this."""
+def _start_worker(threads: int) -> None:
+    """Set up a spawned worker: its OpenMP threads (the compiled Farassat kernel's) are the cores
+    split between the workers, unless the user set OMP_NUM_THREADS (read when the kernel first
+    loads, after this); and it watches its parent, the build's process."""
     os.environ.setdefault("OMP_NUM_THREADS", str(threads))
+    watch = threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), daemon=True, name="qsam-parent-watch")
+    watch.start()
+
+
+def _exit_when_orphaned(parent_pid: int, period_s: float = 0.5) -> None:
+    """End this worker once its parent has died (killed, say): the spheres it would compute have
+    nobody to collect them, and it would hold its memory for good. An orphan is adopted by
+    another process, so its parent's pid changes."""
+    while os.getppid() == parent_pid:
+        time.sleep(period_s)
+    os._exit(1)
 
 
 @contextlib.contextmanager
@@ -139,7 +153,7 @@ def _executor(workers: int, scheduler: str | None) -> Iterator[Executor | None]:
     elif workers > 1:
         threads = max(1, (os.cpu_count() or 1) // workers)
         executor = ProcessPoolExecutor(
-            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_share_cores, initargs=(threads,)
+            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_start_worker, initargs=(threads,)
         )
         try:
             yield executor

@@ -12,6 +12,7 @@ import signal
 import socket
 import subprocess
 import sys
+import time
 import types
 
 import jax.numpy as jnp
@@ -27,6 +28,7 @@ ALPHA = np.deg2rad([-2.0, 0.0, 2.0, 4.0]).tolist()
 REPOSITORY = pathlib.Path(__file__).parents[2]  # where `tests.spheres.test_build` imports from
 BANDS_HZ = 1000.0 * 10.0 ** (np.arange(-13, -9) / 10.0)  # 50 to 100 Hz, exact one-third-octave centres
 STOP = "QSAM_TEST_STOP"  # "<action> <mu>": analytic_sphere stops the build at the first sphere of that mu
+HANGING = "QSAM_TEST_HANGING"  # the folder where action "hang" marks each process it holds
 
 
 def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0, thrust_coefficient=None,
@@ -41,6 +43,9 @@ def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0, t
             os._exit(1)  # a worker process dying
         if action == "kill":
             os.kill(os.getpid(), signal.SIGKILL)
+        if action == "hang":  # a long sphere, during which the build's process is killed
+            (pathlib.Path(os.environ[HANGING]) / str(os.getpid())).touch()
+            time.sleep(600)
     psi = np.arange(n_psi) * (2 * np.pi / n_psi)
     theta = np.linspace(-np.pi / 2, np.pi / 6, n_theta)
     spl = (
@@ -170,6 +175,33 @@ def test_spheres_from_worker_processes_equal_this_processs_even_after_a_worker_d
     monkeypatch.delenv(STOP)
     # The workers' spheres and this process's make the same bytes as the single-process build.
     assert _build(path).checksum == reference.checksum
+
+
+def test_workers_end_when_the_build_process_is_killed(tmp_path):
+    psutil = pytest.importorskip("psutil")
+    script = (
+        "import jax; jax.config.update('jax_enable_x64', True)\n"
+        "from tests.spheres.test_build import _build\n"
+        f"_build({str(tmp_path / 'db.nc')!r}, workers=2)\n"
+    )
+    hanging = tmp_path / "hanging"
+    hanging.mkdir()
+    environment = {**os.environ, STOP: f"hang {MU[0]!r}", HANGING: str(hanging)}
+    parent = subprocess.Popen([sys.executable, "-c", script], cwd=REPOSITORY, env=environment)
+    try:
+        deadline = time.monotonic() + 240
+        while len(list(hanging.iterdir())) < 2:  # both workers inside a sphere
+            assert time.monotonic() < deadline and parent.poll() is None, "the build's workers never started"
+            time.sleep(0.2)
+        descendants = psutil.Process(parent.pid).children(recursive=True)  # the workers, a resource tracker
+    finally:
+        parent.kill()
+        parent.wait()
+    assert {int(p.name) for p in hanging.iterdir()} <= {p.pid for p in descendants}
+    _, alive = psutil.wait_procs(descendants, timeout=20)
+    for process in alive:
+        process.kill()
+    assert alive == [], f"{len(alive)} of the build's {len(descendants)} processes outlived it: {alive}"
 
 
 @pytest.mark.slow
