@@ -72,6 +72,10 @@ def add_parser(subparsers) -> None:
         help="compute the spheres in float64 (default float32: within 0.0005 dB of float64 within 30 dB of "
         "the maximum, in about half the time); a build resumes only in the precision it started in",
     )
+    build.add_argument(
+        "--max-spheres", type=int, default=spheres.MAX_SPHERES,
+        help=f"refuse a grid of more spheres than this (default {spheres.MAX_SPHERES:,})",
+    )
     build.add_argument("--no-progress", action="store_true", help="no progress bar")
     build.set_defaults(run=run_build)
 
@@ -138,6 +142,7 @@ def run_build(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
             chunk=args.chunk,
             float64=args.float64,
+            max_spheres=args.max_spheres,
             model={"radius_r": radius_r},
             **rotor,
         )

@@ -27,12 +27,13 @@ from ._geometry import (
 from ._histories import resample_cubic
 from ._mapping import EXPOSURES, WEIGHTINGS, GroundNoise, map_noise
 from ._metrics import area_average_db, sound_exposure_level
-from ._observers import SEED_OBSERVERS, AbstractObservers, ObserverPlane, Observers, observers
+from ._observers import MAX_OBSERVERS, SEED_OBSERVERS, AbstractObservers, ObserverPlane, Observers, observers
 from ._sphere_lookup import sphere_energy
 from ._studies import SWEEP_SPACING_FT, SelAvMap, sel_av_map
 
 __all__ = [
     "EXPOSURES",
+    "MAX_OBSERVERS",
     "SEED_OBSERVERS",
     "SWEEP_SPACING_FT",
     "WEIGHTINGS",

@@ -46,10 +46,19 @@ class AbstractObservers(eqx.Module):
         return values.reshape(*self.shape, *values.shape[1:])
 
 
+MAX_OBSERVERS = 1_000_000
+_RAY_S = 0.9 / (10_658 * 595)  # the default plane and approach's forward mapping, 2 cores (benchmarks/README.md)
+_GRADIENT_BYTES_PER_OBSERVER = 24 * 16 * 8  # the backward pass keeps 24 sums a ray for element_chunk = 16 elements, float64
+
+
+def _grid_range(lower: float, upper: float, spacing: float) -> tuple[int, int]:
+    """The first and last integer k with k * spacing in [lower, upper]."""
+    return math.ceil(lower / spacing - _EDGE_RTOL), math.floor(upper / spacing + _EDGE_RTOL)
+
+
 def _grid_line(lower: float, upper: float, spacing: float) -> np.ndarray:
     """The multiples of `spacing` in [lower, upper] (float64)."""
-    first = math.ceil(lower / spacing - _EDGE_RTOL)
-    last = math.floor(upper / spacing + _EDGE_RTOL)
+    first, last = _grid_range(lower, upper, spacing)
     return np.arange(first, last + 1, dtype=np.float64) * spacing
 
 
@@ -78,6 +87,9 @@ class ObserverPlane(AbstractObservers):
     on grid points. Observer `i_x * n_y + i_y` is at (x_ft[i_x], y_ft[i_y]); `shape` is
     (n_x, n_y).
 
+    **Size:** a plane of more than `max_observers` observers (default 1,000,000) is refused at
+    once, with the time and memory mapping it would take; raise `max_observers` to allow it.
+
     **Area weights:** each observer stands for the cell between the midpoints to its
     neighbours, the outer cells running to the rectangle's edges, so the weights sum to the
     plane's area exactly. When the grid reaches an edge this is the composite trapezoid rule
@@ -90,6 +102,7 @@ class ObserverPlane(AbstractObservers):
     y_max_ft: float = eqx.field(static=True, default=2000.0)
     spacing_ft: float = eqx.field(static=True, default=55.0)
     z_ft: float = eqx.field(static=True, default=0.0)
+    max_observers: int = eqx.field(static=True, default=MAX_OBSERVERS)
 
     def __check_init__(self):
         for name in ("x_min_ft", "x_max_ft", "y_min_ft", "y_max_ft", "z_ft"):
@@ -101,11 +114,26 @@ class ObserverPlane(AbstractObservers):
                 raise ValueError(
                     f"{axis}_max_ft = {upper!r} must exceed {axis}_min_ft = {lower!r}: the observer plane has zero area"
                 )
-            if _grid_line(lower, upper, self.spacing_ft).size == 0:
+            first, last = _grid_range(lower, upper, self.spacing_ft)
+            if last < first:
                 raise ValueError(
                     f"no multiple of spacing_ft = {self.spacing_ft!r} lies in [{axis}_min_ft, {axis}_max_ft] = "
                     f"[{lower!r}, {upper!r}]: the plane holds no observer"
                 )
+        n_x, n_y = (last - first + 1 for first, last in (
+            _grid_range(self.x_min_ft, self.x_max_ft, self.spacing_ft),
+            _grid_range(self.y_min_ft, self.y_max_ft, self.spacing_ft),
+        ))
+        if not (isinstance(self.max_observers, int) and self.max_observers >= 1):
+            raise ValueError(f"max_observers = {self.max_observers!r} must be a positive integer")
+        if n_x * n_y > self.max_observers:
+            n = n_x * n_y
+            raise ValueError(
+                f"the plane holds {n:,} observers ({n_x:,} x {n_y:,} at spacing_ft = {self.spacing_ft!r}), more "
+                f"than max_observers = {self.max_observers:,}: mapping a Chapter-5 approach on it would take about "
+                f"{n * 595 * _RAY_S / 60.0:,.0f} min and its gradient about {n * _GRADIENT_BYTES_PER_OBSERVER / 1e9:,.1f}"
+                " GB; use a larger spacing_ft or raise max_observers"
+            )
 
     @property
     def x_ft(self) -> np.ndarray:

@@ -29,7 +29,7 @@ library. Their `checksum` attribute is a sha256 over every array as canonical fl
 little-endian bytes and the metadata (`qsam_jax.spheres._checksum`), checked by `load`.
 """
 
-from ._build import BuildStatus, PrecisionMismatchError, build, build_status, default_sphere_fn
+from ._build import MAX_SPHERES, BuildStatus, PrecisionMismatchError, build, build_status, default_sphere_fn
 from ._parts import BuildLockedError
 from ._database import GRID_AXES, SCHEMA_VERSION, SphereDatabase, load
 from ._power import average_power_db, cell_area_weights
@@ -38,6 +38,7 @@ from ._small import SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small
 
 __all__ = [
     "GRID_AXES",
+    "MAX_SPHERES",
     "METHODS",
     "SMALL_ALPHA_TPP_DEG",
     "SMALL_MODEL",

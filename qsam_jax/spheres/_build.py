@@ -125,6 +125,25 @@ def _where(manifest: dict, index: _parts.Index) -> str:
     )
 
 
+MAX_SPHERES = 20_000
+_SPHERE_CORE_S = 1.3  # one default AH-1 sphere on one core with the compiled kernels (benchmarks/README.md)
+
+
+def _check_size(axes: dict[str, np.ndarray], max_spheres: int, workers: int) -> None:
+    """Refuse a grid of more than `max_spheres` points before anything is computed, with its cost."""
+    if not (isinstance(max_spheres, int) and max_spheres >= 1):
+        raise ValueError(f"max_spheres = {max_spheres!r} must be a positive integer")
+    n = math.prod(values.size for values in axes.values())
+    if n > max_spheres:
+        shape = " x ".join(f"{values.size} {name}" for name, values in axes.items())
+        hours = n * _SPHERE_CORE_S / min(workers, os.cpu_count() or 1) / 3600.0
+        raise ValueError(
+            f"the grid holds {n:,} spheres ({shape}), more than max_spheres = {max_spheres:,}: at about "
+            f"{_SPHERE_CORE_S} s of one core a sphere that is some {hours:,.0f} h with {workers} worker(s); "
+            "use a coarser grid or raise max_spheres (qsam spheres build --max-spheres)"
+        )
+
+
 def _start_worker(threads: int) -> None:
     """Set up a spawned worker: its OpenMP threads (the compiled Farassat kernel's) are the cores
     split between the workers, unless the user set OMP_NUM_THREADS (read when the kernel first
@@ -263,6 +282,7 @@ def build(
     progress: bool = True,
     chunk: int | None = None,
     float64: bool | None = None,
+    max_spheres: int = MAX_SPHERES,
     **sphere_kwargs,
 ) -> SphereDatabase:
     """Compute the spheres of every grid point and write the database to `path` (netCDF).
@@ -294,6 +314,8 @@ def build(
     - `sphere_kwargs`: JSON-serialisable parameters for `sphere_fn`; with its name, the float
       precision (``"float64"``: true or false) and the library version they are the database's
       `model_json` (so is a single C_T or M_H, as one of them; grids are the database's axes).
+    - `max_spheres`: the most grid points a build takes before it refuses (default 20,000:
+      about 7 hours at the default sphere's ~1.3 s of one core each); raise it for a bigger one.
 
     **Resuming:** calling `build` again with the same arguments resumes an interrupted build:
     saved spheres that verify are kept, anything damaged or half-written is computed again.
@@ -326,6 +348,7 @@ def build(
             axes[name] = values
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers = {workers!r} must be a positive integer")
+    _check_size(axes, max_spheres, workers)
     if scheduler is not None and workers != 1:
         raise ValueError("give workers (local processes) or scheduler (a Dask cluster), not both")
     if chunk is not None and not (isinstance(chunk, int) and chunk >= 1):

@@ -1,6 +1,6 @@
 """Trajectories: segments, backward-chained control points, maneuvers and wind (Ch. 3.5, 5.1.4, 5.3, App. C)."""
 
-from ._build import approach, build
+from ._build import MAX_CONTROL_POINTS, approach, build
 from ._io import write_control_points
 from ._maneuvers import (
     PATH_ANGLES,
@@ -32,6 +32,7 @@ from ._wind import (
 )
 
 __all__ = [
+    "MAX_CONTROL_POINTS",
     "PATH_ANGLES",
     "PRESETS",
     "Maneuver",

@@ -188,6 +188,23 @@ def _element_counts(legs: list[_Leg], period, element_counts) -> tuple[int, ...]
     return tuple(int(n) for n in counts)
 
 
+MAX_CONTROL_POINTS = 20_000
+
+
+def _check_size(counts: tuple[int, ...], period, max_control_points: int) -> None:
+    """Refuse more than `max_control_points` control points before they are computed."""
+    if not (isinstance(max_control_points, int) and max_control_points >= 1):
+        raise ValueError(f"max_control_points = {max_control_points!r} must be a positive integer")
+    n = sum(counts)
+    if n > max_control_points:
+        raise ValueError(
+            f"the trajectory needs {n:,} control points (one per rotor revolution, {n * float(period) / 60.0:,.0f} "
+            f"min of flight), more than max_control_points = {max_control_points:,}; its ground mapping would "
+            "take that many times the ~1.5 ms per control point of the default observer plane: shorten the "
+            "segments or raise max_control_points"
+        )
+
+
 def _check_counts(legs: list[_Leg], counts: tuple[int, ...], period) -> list[_Leg]:
     """The legs, refused where a segment lasts longer than its elements' revolutions."""
     return [
@@ -319,6 +336,7 @@ def build(
     atmosphere=None,
     element_counts: Sequence[int] | None = None,
     allow_beyond_quasi_static: bool = False,
+    max_control_points: int = MAX_CONTROL_POINTS,
 ) -> Trajectory:
     """Control points of a segmented approach, chained backward from its end (Appendix C).
 
@@ -344,6 +362,9 @@ def build(
       needed are allowed: the surplus elements get zero duration and `valid=False` and carry
       the segment's start state. Too few raise.
     - `allow_beyond_quasi_static`: accept |decel_g| > 0.1 (section 5.1.1).
+    - `max_control_points`: the most control points (rotor revolutions) a trajectory may have
+      before it is refused (default 20,000: about an hour of the AH-1's flight, 30 times the
+      Chapter-5 approaches); raise it for a longer one.
 
     **Returns:** a `Trajectory` of control points in chronological order.
 
@@ -399,6 +420,7 @@ def build(
         ac.flat_plate_area_ft2,
     )
     counts = _element_counts(legs, ac.revolution_period_s, element_counts)
+    _check_size(counts, ac.revolution_period_s, max_control_points)
     legs = _check_counts(legs, counts, ac.revolution_period_s)
     t_zero = _crossing_time(legs)
     stacked = jax.tree.map(lambda *leaves: jnp.stack(leaves), *legs)

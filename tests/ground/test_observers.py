@@ -88,3 +88,11 @@ def test_observer_lists_weigh_equally_and_keep_names():
 def test_bad_observer_lists_are_refused(xyz, kwargs, message):
     with pytest.raises(ValueError, match=message):
         ground.observers(xyz, **kwargs)
+
+
+def test_a_plane_too_large_to_map_is_refused_at_once_naming_its_size_and_the_knob():
+    # The probe: 0.5 ft spacing over the seed's plane is 16,001 x 8,001 = 128,024,001 observers.
+    with pytest.raises(ValueError, match=r"128,024,001 observers \(16,001 x 8,001.*max_observers = 1,000,000.*min.*GB"):
+        ground.ObserverPlane(spacing_ft=0.5)
+    assert ground.ObserverPlane(spacing_ft=0.5, x_max_ft=100.0, y_min_ft=-10.0, y_max_ft=10.0).points.shape == (201 * 41, 3)
+    assert ground.ObserverPlane(spacing_ft=4.0, max_observers=3_000_000).shape == (2001, 1001)

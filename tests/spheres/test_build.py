@@ -263,6 +263,8 @@ def test_bad_spheres_and_options_are_refused(tmp_path, monkeypatch):
         ({"float64": 1}, "float64"),
         ({"solver": object()}, "sphere_kwargs"),
         ({"mu": [0.2, 0.1]}, "mu must be strictly ascending"),
+        ({"max_spheres": 0}, "max_spheres"),
+        ({"max_spheres": 11}, r"12 spheres \(3 mu x 4 alpha_tpp\), more than max_spheres = 11.* h with 1 worker"),
     ]:
         arguments = {"mu": MU, "alpha_tpp": ALPHA, "path": tmp_path / "x.nc", "sphere_fn": analytic_sphere, **options}
         with pytest.raises(ValueError, match=match):

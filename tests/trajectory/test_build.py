@@ -347,3 +347,13 @@ def test_a_tailwind_as_fast_as_the_held_ground_speed_is_refused_naming_the_wind(
     # Strategy 2 holds the ground speed: a 73 kt tailwind at 73 kt over the ground leaves no airspeed forward.
     with pytest.raises(ValueError, match=r"end_airspeed_kt: the airspeed \(eq 5\.7\) has no forward part.*wind_kt"):
         approach(ah1, -6.0, 73.0, wind_kt=-73.0, strategy="groundspeed")
+
+
+def test_a_trajectory_of_too_many_control_points_is_refused_before_it_is_computed(ah1):
+    # 10^7 ft at 73 kt (123 ft/s) is 81,000 s of flight: over 400,000 revolutions of the AH-1's rotor.
+    with pytest.raises(ValueError, match=r"needs [0-9,]+ control points .* max_control_points = 20,000"):
+        build(ah1, [Segment(0.0, 1e7)], end_airspeed_kt=73.0)
+    few = build(ah1, [Segment(0.0, 2000.0)], end_airspeed_kt=73.0, max_control_points=90)
+    assert sum(few.element_counts) <= 90
+    with pytest.raises(ValueError, match="max_control_points = 80"):
+        build(ah1, [Segment(0.0, 2000.0)], end_airspeed_kt=73.0, max_control_points=80)
