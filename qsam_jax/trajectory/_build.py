@@ -29,7 +29,9 @@ _SPEED_RTOL = 1e-9
 _MIN_ELEMENTS = 1024  # the Fig 5.8 approach at 73 kt has ~600
 # Segment fields that may be None: (lower bound, check_range keywords).
 _OPTIONAL_BOUNDS = {
-    "length_ft": (0.0, {"units": "ft"}),
+    # A zero-length segment flies nothing, yet as the last one it would still set the glide path
+    # the end point is put on (the whole approach then flew at 52.6 ft): refused, leave it out.
+    "length_ft": (0.0, {"lower_inclusive": False, "units": "ft"}),
     "end_airspeed_kt": (0.0, {"lower_inclusive": False, "units": "kt"}),
     "flat_plate_area_ft2": (0.0, {"units": "ft^2"}),
     "start_airspeed_kt": (0.0, {"lower_inclusive": False, "units": "kt"}),
@@ -480,10 +482,11 @@ def approach(
         final_length = check_range(
             "decel_end_x_ft - end_x_ft (the final constant-speed leg)", decel_end_x_ft - end_x_ft, 0.0, None, units="ft"
         )
-        segments += [
-            Segment(gamma_deg, decel_g=decel_g, start_airspeed_kt=airspeed_kt, x_force_area_ft2=x_force_area_ft2),
-            Segment(gamma_deg, final_length, x_force_area_ft2=x_force_area_ft2),
-        ]
+        segments.append(
+            Segment(gamma_deg, decel_g=decel_g, start_airspeed_kt=airspeed_kt, x_force_area_ft2=x_force_area_ft2)
+        )
+        if not (is_concrete(final_length) and float(final_length) == 0.0):  # no final leg: the deceleration ends it
+            segments.append(Segment(gamma_deg, final_length, x_force_area_ft2=x_force_area_ft2))
         end_airspeed_kt = final_airspeed_kt
     return build(
         ac, segments, end_x_ft, end_airspeed_kt=end_airspeed_kt, wind_kt=wind_kt, strategy=strategy, **build_kwargs

@@ -287,6 +287,7 @@ def test_jitted_chain_does_not_recompile_for_new_values_and_refuses_too_few_elem
         ([Segment(-35.0, 1000.0)], {}, r"segments\[0\]\.gamma_deg"),
         ([Segment(-6.0, 1000.0, 0.2)], {}, r"segments\[0\]\.decel_g"),
         ([Segment(-6.0, -100.0)], {}, r"segments\[0\]\.length_ft"),
+        ([Segment(0.0), Segment(-6.0, 0.0)], {}, r"segments\[1\]\.length_ft = 0\.0 ft is outside the valid range \(0, inf\)"),
         ([Segment(-6.0)], {"end_z_ft": 1200.0}, r"segments\[0\] horizontal length.*entry_altitude_ft"),
         ([Segment(-6.0, start_airspeed_kt=90.0)], {}, r"segments\[0\]\.start_airspeed_kt"),
         ([Segment(-6.0, decel_g=0.05, start_airspeed_kt=50.0)], {}, r"segments\[0\].*start_airspeed_kt"),
@@ -357,3 +358,9 @@ def test_a_trajectory_of_too_many_control_points_is_refused_before_it_is_compute
     assert sum(few.element_counts) <= 90
     with pytest.raises(ValueError, match="max_control_points = 80"):
         build(ah1, [Segment(0.0, 2000.0)], end_airspeed_kt=73.0, max_control_points=80)
+
+
+def test_a_deceleration_that_ends_at_the_end_point_needs_no_final_leg(ah1):
+    ended = approach(ah1, -6.0, 93.0, decel_g=0.05, decel_end_x_ft=-500.0, final_airspeed_kt=53.0)
+    assert len(ended.element_counts) == 3  # level entry, descent at 93 kt, the deceleration to the end
+    assert float(units.ft_s_to_kt(ended.airspeed_ft_s[-1])) == pytest.approx(53.0, abs=0.5)
