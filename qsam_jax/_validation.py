@@ -27,6 +27,23 @@ def _describe(value) -> str:
     return f"array of shape {arr.shape} (min {np.nanmin(arr)!r}, max {np.nanmax(arr)!r})"
 
 
+def check_number(name: str, value, units: str = ""):
+    """Refuse, with a `TypeError` naming `name`, a concrete value that is not a number or an array
+    of numbers (a string, None, a bool, a mapping) -- NumPy would convert "73" quietly, and JAX
+    fail deep inside. Return `value` unchanged; traced values pass (their dtype is numeric)."""
+    if is_concrete(value):
+        try:
+            kind = np.asarray(value).dtype.kind
+        except (TypeError, ValueError):  # ragged or otherwise not an array
+            kind = "O"
+        if kind not in "iuf":
+            raise TypeError(
+                f"{name} = {value!r} must be a number or an array of numbers{f' (in {units})' if units else ''}, "
+                f"not {type(value).__name__}"
+            )
+    return value
+
+
 def check_range(
     name: str,
     value,
@@ -50,13 +67,9 @@ def check_range(
         "]" if upper_inclusive and upper is not None else ")"
     )
     unit = f" {units}" if units else ""
+    check_number(name, value, units)
     if is_concrete(value):
         given = np.asarray(value)
-        if given.dtype.kind not in "iuf":  # "73" would convert quietly here, then fail deep inside JAX
-            raise TypeError(
-                f"{name} = {value!r} must be a number or an array of numbers{f' (in {units})' if units else ''}, "
-                f"not {type(value).__name__}"
-            )
         arr = given.astype(float)
         bad = ~np.isfinite(arr)
         if lower is not None:

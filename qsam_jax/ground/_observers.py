@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, ArrayLike, Float
 
-from .._validation import check_range
+from .._validation import check_number, check_range
 
 # Section 5.2.1: A on the retreating side, B below the flight path, C on the advancing side.
 SEED_OBSERVERS: Mapping[str, tuple[float, float, float]] = {
@@ -129,7 +129,9 @@ class ObserverPlane(AbstractObservers):
         if n_x * n_y > self.max_observers:
             n = n_x * n_y
             raise ValueError(
-                f"the plane holds {n:,} observers ({n_x:,} x {n_y:,} at spacing_ft = {self.spacing_ft!r}), more "
+                f"the plane [x_min_ft, x_max_ft] x [y_min_ft, y_max_ft] = [{self.x_min_ft!r}, {self.x_max_ft!r}] x "
+                f"[{self.y_min_ft!r}, {self.y_max_ft!r}] ft holds {n:,} observers ({n_x:,} x {n_y:,} at spacing_ft = "
+                f"{self.spacing_ft!r}), more "
                 f"than max_observers = {self.max_observers:,}: mapping a Chapter-5 approach on it would take about "
                 f"{n * 595 * _RAY_S / 60.0:,.0f} min and its gradient about {n * _GRADIENT_BYTES_PER_OBSERVER / 1e9:,.1f}"
                 " GB; use a larger spacing_ft or raise max_observers"
@@ -197,14 +199,14 @@ def observers(
         if names is not None:
             raise ValueError("names is given and xyz is a mapping of names: give the names once")
         names, xyz = tuple(xyz), list(xyz.values())
-    points = jnp.asarray(xyz, dtype=float)
+    points = jnp.asarray(check_number("xyz", xyz, units="ft"), dtype=float)
     if points.ndim != 2 or points.shape[-1] != 3 or points.shape[0] == 0:
         raise ValueError(f"xyz has shape {points.shape}: expected (n_obs, 3) observer positions in ft, n_obs >= 1")
     points = check_range("xyz", points, units="ft")
     if area_weights is None:
         weights = jnp.ones(points.shape[0], dtype=points.dtype)
     else:
-        weights = jnp.asarray(area_weights, dtype=points.dtype)
+        weights = jnp.asarray(check_number("area_weights", area_weights, units="ft^2"), dtype=points.dtype)
         if weights.shape != points.shape[:1]:
             raise ValueError(f"area_weights has shape {weights.shape}: expected ({points.shape[0]},), one per observer")
         weights = check_range("area_weights", weights, 0.0, None, units="ft^2")

@@ -62,13 +62,18 @@ def _air(atmosphere):
 def check_flight_condition(
     airspeed_ft_s, gamma, accel_ft_s2=0.0, jerk_ft_s3=0.0, *, allow_beyond_quasi_static: bool = False
 ):
-    """Refuse airspeed <= 0, |gamma| >= 90 deg, NaN, and accelerations past the quasi-static bound.
+    """Refuse airspeed <= 0 or at and above the seed's speed of sound (no rotor model here holds
+    there, and a huge value would pass through as a finite nonsense state), |gamma| >= 90 deg,
+    NaN, and accelerations past the quasi-static bound.
 
     The bound is the seed's (section 5.1.1): |dV/dt| <= 0.1 g and |d2V/dt2| <= 0.01 g/s, unless
     `allow_beyond_quasi_static` (then only finiteness is checked). Returns the checked arrays.
     """
     g = units.GRAVITY_FT_S2
-    airspeed_ft_s = check_range("airspeed_ft_s", airspeed_ft_s, 0.0, None, lower_inclusive=False, units="ft/s")
+    airspeed_ft_s = check_range(
+        "airspeed_ft_s", airspeed_ft_s, 0.0, units.SPEED_OF_SOUND_FT_S, lower_inclusive=False, upper_inclusive=False,
+        units="ft/s",
+    )
     gamma = check_range("gamma", gamma, -jnp.pi / 2, jnp.pi / 2, lower_inclusive=False, upper_inclusive=False, units="rad")
     a_max = None if allow_beyond_quasi_static else QUASI_STATIC_ACCEL_LIMIT_G * g
     j_max = None if allow_beyond_quasi_static else QUASI_STATIC_JERK_LIMIT_G_S * g

@@ -80,12 +80,18 @@ def _check_segment(segment: Segment, index: int, allow_beyond_quasi_static: bool
 
 
 def _check_held_speed(name: str, speed, gamma, wind, strategy: Strategy):
-    """Refuse a held speed that is not positive, a headwind that stops the helicopter over the
-    ground (strategy 1), or a tailwind that leaves it no forward airspeed (strategy 2)."""
-    speed = check_range(name, speed, 0.0, None, lower_inclusive=False, units="ft/s")
+    """Refuse a held speed that is not positive or not below the seed's speed of sound, a headwind
+    that stops the helicopter over the ground (strategy 1), or a tailwind that leaves it no
+    forward airspeed (strategy 2)."""
+    speed = check_range(
+        name, speed, 0.0, units.SPEED_OF_SOUND_FT_S, lower_inclusive=False, upper_inclusive=False, units="ft/s"
+    )
     if strategy == "airspeed":
         groundspeed, _ = ground_from_air(speed, gamma, wind)
-        message = f"{name}: the ground speed (eq 5.9) is not positive, a headwind at least the airspeed"
+        message = (
+            f"{name}: the ground speed (eq 5.9) is not positive, a headwind (wind_kt) at least the airspeed; "
+            "|wind_kt| must stay below the held airspeed"
+        )
         speed = refuse_if(speed, ~(groundspeed > 0), message)
     else:
         # eq 5.7: the air-relative velocity's horizontal part; at or below zero the flight path
@@ -468,6 +474,16 @@ def approach(
     from 1000 ft at x ~ 8500 ft, deceleration from x ~ 5200 ft, z ~ 650 ft, to 53 kt at
     x = 0, z = 105 ft.
     """
+    # Checked under this function's names first (build would name its own parameters).
+    airspeed_kt, final_airspeed_kt = (
+        check_range(name, value, 0.0, units.ft_s_to_kt(units.SPEED_OF_SOUND_FT_S), lower_inclusive=False,
+                    upper_inclusive=False, units="kt")
+        for name, value in (("airspeed_kt", airspeed_kt), ("final_airspeed_kt", final_airspeed_kt))
+    )
+    decel_g = check_range("decel_g", decel_g, 0.0, None, units="g")
+    for name, value in (("decel_end_x_ft", decel_end_x_ft), ("wind_kt", wind_kt), ("end_x_ft", end_x_ft)):
+        check_range(name, value, units="ft" if name.endswith("_ft") else "kt")
+    x_force_area_ft2 = check_range("x_force_area_ft2", x_force_area_ft2, 0.0, None, units="ft^2")
     # The descent is aimed at the landing point: a level or climbing one never gets there, and the
     # backward chaining would fly it along the ground (z = 0 throughout) instead of refusing.
     gamma_deg = check_range(

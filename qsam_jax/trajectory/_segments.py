@@ -20,6 +20,7 @@ import optimistix as optx
 from jaxtyping import Array, ArrayLike, Float
 
 from .. import units
+from .._validation import check_number
 from ._wind import Strategy, air_from_ground, ground_from_air
 
 # Gauss-Legendre rule on [0, 1]. V_g(V_a) is analytic with its branch point at
@@ -29,8 +30,8 @@ _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
 _NODES, _WEIGHTS = (_NODES + 1.0) / 2.0, _WEIGHTS / 2.0
 
 
-def _as_float(value: ArrayLike | None) -> Float[Array, ""] | None:
-    return None if value is None else jnp.asarray(value, dtype=float)
+def _as_float(name: str, value: ArrayLike | None) -> Float[Array, ""] | None:
+    return None if value is None else jnp.asarray(check_number(f"Segment.{name}", value), dtype=float)
 
 
 class Segment(eqx.Module):
@@ -80,13 +81,13 @@ class Segment(eqx.Module):
         start_airspeed_kt: ArrayLike | None = None,
         x_force_area_ft2: ArrayLike = 0.0,
     ):
-        self.gamma_deg = _as_float(gamma_deg)
-        self.length_ft = _as_float(length_ft)
-        self.decel_g = _as_float(decel_g)
-        self.end_airspeed_kt = _as_float(end_airspeed_kt)
-        self.flat_plate_area_ft2 = _as_float(flat_plate_area_ft2)
-        self.start_airspeed_kt = _as_float(start_airspeed_kt)
-        self.x_force_area_ft2 = _as_float(x_force_area_ft2)
+        self.gamma_deg = _as_float("gamma_deg", gamma_deg)
+        self.length_ft = _as_float("length_ft", length_ft)
+        self.decel_g = _as_float("decel_g", decel_g)
+        self.end_airspeed_kt = _as_float("end_airspeed_kt", end_airspeed_kt)
+        self.flat_plate_area_ft2 = _as_float("flat_plate_area_ft2", flat_plate_area_ft2)
+        self.start_airspeed_kt = _as_float("start_airspeed_kt", start_airspeed_kt)
+        self.x_force_area_ft2 = _as_float("x_force_area_ft2", x_force_area_ft2)
 
     @property
     def gamma(self) -> Float[Array, ""]:
