@@ -29,7 +29,9 @@ _SPEED_RTOL = 1e-9
 _MIN_ELEMENTS = 1024  # the Fig 5.8 approach at 73 kt has ~600
 # Segment fields that may be None: (lower bound, check_range keywords).
 _OPTIONAL_BOUNDS = {
-    "length_ft": (0.0, {"units": "ft"}),
+    # A zero-length segment flies nothing, yet as the last one it would still set the glide path
+    # the end point is put on (the whole approach then flew at 52.6 ft): refused, leave it out.
+    "length_ft": (0.0, {"lower_inclusive": False, "units": "ft"}),
     "end_airspeed_kt": (0.0, {"lower_inclusive": False, "units": "kt"}),
     "flat_plate_area_ft2": (0.0, {"units": "ft^2"}),
     "start_airspeed_kt": (0.0, {"lower_inclusive": False, "units": "kt"}),
@@ -78,12 +80,28 @@ def _check_segment(segment: Segment, index: int, allow_beyond_quasi_static: bool
 
 
 def _check_held_speed(name: str, speed, gamma, wind, strategy: Strategy):
-    """Refuse a held speed that is not positive, or (strategy 1) a headwind that stops the helicopter."""
-    speed = check_range(name, speed, 0.0, None, lower_inclusive=False, units="ft/s")
+    """Refuse a held speed that is not positive or not below the seed's speed of sound, a headwind
+    that stops the helicopter over the ground (strategy 1), or a tailwind that leaves it no
+    forward airspeed (strategy 2)."""
+    speed = check_range(
+        name, speed, 0.0, units.SPEED_OF_SOUND_FT_S, lower_inclusive=False, upper_inclusive=False, units="ft/s"
+    )
     if strategy == "airspeed":
         groundspeed, _ = ground_from_air(speed, gamma, wind)
-        message = f"{name}: the ground speed (eq 5.9) is not positive, a headwind at least the airspeed"
+        message = (
+            f"{name}: the ground speed (eq 5.9) is not positive, a headwind (wind_kt) at least the airspeed; "
+            "|wind_kt| must stay below the held airspeed"
+        )
         speed = refuse_if(speed, ~(groundspeed > 0), message)
+    else:
+        # eq 5.7: the air-relative velocity's horizontal part; at or below zero the flight path
+        # angle through the air is past -90 deg and no quasi-static state exists.
+        forward = wind + speed * jnp.cos(gamma)
+        message = (
+            f"{name}: the airspeed (eq 5.7) has no forward part, a tailwind (wind_kt < 0) at least the ground "
+            "speed; under strategy 'groundspeed' |wind_kt| must stay below the held ground speed"
+        )
+        speed = refuse_if(speed, ~(forward > 0), message)
     return speed
 
 
@@ -176,6 +194,23 @@ def _element_counts(legs: list[_Leg], period, element_counts) -> tuple[int, ...]
     if len(counts) != len(legs) or not all(isinstance(n, (int, np.integer)) and n >= 0 for n in counts):
         raise ValueError(f"element_counts = {element_counts!r} must hold an integer >= 0 for each of the segments")
     return tuple(int(n) for n in counts)
+
+
+MAX_CONTROL_POINTS = 20_000
+
+
+def _check_size(counts: tuple[int, ...], period, max_control_points: int) -> None:
+    """Refuse more than `max_control_points` control points before they are computed."""
+    if not (isinstance(max_control_points, int) and max_control_points >= 1):
+        raise ValueError(f"max_control_points = {max_control_points!r} must be a positive integer")
+    n = sum(counts)
+    if n > max_control_points:
+        raise ValueError(
+            f"the trajectory needs {n:,} control points (one per rotor revolution, {n * float(period) / 60.0:,.0f} "
+            f"min of flight), more than max_control_points = {max_control_points:,}; its ground mapping would "
+            "take that many times the ~1.5 ms per control point of the default observer plane: shorten the "
+            "segments or raise max_control_points"
+        )
 
 
 def _check_counts(legs: list[_Leg], counts: tuple[int, ...], period) -> list[_Leg]:
@@ -309,6 +344,7 @@ def build(
     atmosphere=None,
     element_counts: Sequence[int] | None = None,
     allow_beyond_quasi_static: bool = False,
+    max_control_points: int = MAX_CONTROL_POINTS,
 ) -> Trajectory:
     """Control points of a segmented approach, chained backward from its end (Appendix C).
 
@@ -334,6 +370,9 @@ def build(
       needed are allowed: the surplus elements get zero duration and `valid=False` and carry
       the segment's start state. Too few raise.
     - `allow_beyond_quasi_static`: accept |decel_g| > 0.1 (section 5.1.1).
+    - `max_control_points`: the most control points (rotor revolutions) a trajectory may have
+      before it is refused (default 20,000: about an hour of the AH-1's flight, 30 times the
+      Chapter-5 approaches); raise it for a longer one.
 
     **Returns:** a `Trajectory` of control points in chronological order.
 
@@ -389,6 +428,7 @@ def build(
         ac.flat_plate_area_ft2,
     )
     counts = _element_counts(legs, ac.revolution_period_s, element_counts)
+    _check_size(counts, ac.revolution_period_s, max_control_points)
     legs = _check_counts(legs, counts, ac.revolution_period_s)
     t_zero = _crossing_time(legs)
     stacked = jax.tree.map(lambda *leaves: jnp.stack(leaves), *legs)
@@ -427,10 +467,30 @@ def approach(
     `final_airspeed_kt` to the end. The X-force device (`x_force_area_ft2`) is deployed on
     the descent, not in the level entry. Other keywords go to `build`.
 
+    `gamma_deg` must be negative: a level or climbing "approach" never reaches the landing point
+    and is refused (a `ValueError`, inside `jit` an `equinox.error_if` error).
+
     `approach(ac, -6.0, 93.0, decel_g=0.05)` is the seed's decelerating approach: descent
     from 1000 ft at x ~ 8500 ft, deceleration from x ~ 5200 ft, z ~ 650 ft, to 53 kt at
     x = 0, z = 105 ft.
     """
+    # Checked under this function's names first (build would name its own parameters).
+    airspeed_kt, final_airspeed_kt = (
+        check_range(name, value, 0.0, units.ft_s_to_kt(units.SPEED_OF_SOUND_FT_S), lower_inclusive=False,
+                    upper_inclusive=False, units="kt")
+        for name, value in (("airspeed_kt", airspeed_kt), ("final_airspeed_kt", final_airspeed_kt))
+    )
+    decel_g = check_range("decel_g", decel_g, 0.0, None, units="g")
+    for name, value in (("decel_end_x_ft", decel_end_x_ft), ("wind_kt", wind_kt), ("end_x_ft", end_x_ft)):
+        check_range(name, value, units="ft" if name.endswith("_ft") else "kt")
+    x_force_area_ft2 = check_range("x_force_area_ft2", x_force_area_ft2, 0.0, None, units="ft^2")
+    # The descent is aimed at the landing point: a level or climbing one never gets there, and the
+    # backward chaining would fly it along the ground (z = 0 throughout) instead of refusing.
+    gamma_deg = check_range(
+        "gamma_deg (an approach descends to the landing point; for level flight at an altitude, "
+        "build(ac, [Segment(0.0)], end_x_ft, end_z_ft=...))", gamma_deg, -90.0, 0.0,
+        lower_inclusive=False, upper_inclusive=False, units="deg",
+    )
     segments = [Segment(0.0), Segment(gamma_deg, x_force_area_ft2=x_force_area_ft2)]
     end_airspeed_kt = airspeed_kt
     if not (is_concrete(decel_g) and float(decel_g) == 0.0):
@@ -438,10 +498,11 @@ def approach(
         final_length = check_range(
             "decel_end_x_ft - end_x_ft (the final constant-speed leg)", decel_end_x_ft - end_x_ft, 0.0, None, units="ft"
         )
-        segments += [
-            Segment(gamma_deg, decel_g=decel_g, start_airspeed_kt=airspeed_kt, x_force_area_ft2=x_force_area_ft2),
-            Segment(gamma_deg, final_length, x_force_area_ft2=x_force_area_ft2),
-        ]
+        segments.append(
+            Segment(gamma_deg, decel_g=decel_g, start_airspeed_kt=airspeed_kt, x_force_area_ft2=x_force_area_ft2)
+        )
+        if not (is_concrete(final_length) and float(final_length) == 0.0):  # no final leg: the deceleration ends it
+            segments.append(Segment(gamma_deg, final_length, x_force_area_ft2=x_force_area_ft2))
         end_airspeed_kt = final_airspeed_kt
     return build(
         ac, segments, end_x_ft, end_airspeed_kt=end_airspeed_kt, wind_kt=wind_kt, strategy=strategy, **build_kwargs

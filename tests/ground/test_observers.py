@@ -88,3 +88,19 @@ def test_observer_lists_weigh_equally_and_keep_names():
 def test_bad_observer_lists_are_refused(xyz, kwargs, message):
     with pytest.raises(ValueError, match=message):
         ground.observers(xyz, **kwargs)
+
+
+def test_a_plane_too_large_to_map_is_refused_at_once_naming_its_size_and_the_knob():
+    # The probe: 0.5 ft spacing over the seed's plane is 16,001 x 8,001 = 128,024,001 observers.
+    with pytest.raises(ValueError, match=r"128,024,001 observers \(16,001 x 8,001.*max_observers = 1,000,000.*min.*GB"):
+        ground.ObserverPlane(spacing_ft=0.5)
+    assert ground.ObserverPlane(spacing_ft=0.5, x_max_ft=100.0, y_min_ft=-10.0, y_max_ft=10.0).points.shape == (201 * 41, 3)
+    assert ground.ObserverPlane(spacing_ft=4.0, max_observers=3_000_000).shape == (2001, 1001)
+
+
+def test_a_spacing_wider_than_the_plane_leaves_one_observer_line_standing_for_the_whole_width():
+    # Decided: accepted. The one line's cells run to both edges, so the weights still sum to the area
+    # and SEL_av (eq 5.6) is that line's energy average.
+    plane = ground.ObserverPlane(x_min_ft=0.0, x_max_ft=1000.0, y_min_ft=-100.0, y_max_ft=100.0, spacing_ft=500.0)
+    assert plane.shape == (3, 1)
+    np.testing.assert_allclose(plane.area_weights, [250.0 * 200.0, 500.0 * 200.0, 250.0 * 200.0])

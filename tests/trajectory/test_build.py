@@ -287,6 +287,7 @@ def test_jitted_chain_does_not_recompile_for_new_values_and_refuses_too_few_elem
         ([Segment(-35.0, 1000.0)], {}, r"segments\[0\]\.gamma_deg"),
         ([Segment(-6.0, 1000.0, 0.2)], {}, r"segments\[0\]\.decel_g"),
         ([Segment(-6.0, -100.0)], {}, r"segments\[0\]\.length_ft"),
+        ([Segment(0.0), Segment(-6.0, 0.0)], {}, r"segments\[1\]\.length_ft = 0\.0 ft is outside the valid range \(0, inf\)"),
         ([Segment(-6.0)], {"end_z_ft": 1200.0}, r"segments\[0\] horizontal length.*entry_altitude_ft"),
         ([Segment(-6.0, start_airspeed_kt=90.0)], {}, r"segments\[0\]\.start_airspeed_kt"),
         ([Segment(-6.0, decel_g=0.05, start_airspeed_kt=50.0)], {}, r"segments\[0\].*start_airspeed_kt"),
@@ -334,3 +335,32 @@ def test_unknown_file_suffix_is_refused(decelerating, tmp_path):
     with pytest.raises(ValueError, match="suffix"):
         qs.trajectory.write_control_points(decelerating, tmp_path / "traj.txt")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("gamma_deg", [0.0, 3.0])
+def test_an_approach_that_does_not_descend_is_refused_not_flown_along_the_ground(ah1, gamma_deg):
+    # The descent is aimed at the landing point (z = 0 at x = -1000 ft): level or climbing, it never arrives.
+    with pytest.raises(ValueError, match=r"gamma_deg .*= [0-9.]+ deg is outside the valid range \(-90, 0\) deg"):
+        approach(ah1, gamma_deg, 73.0)
+
+
+def test_a_tailwind_as_fast_as_the_held_ground_speed_is_refused_naming_the_wind(ah1):
+    # Strategy 2 holds the ground speed: a 73 kt tailwind at 73 kt over the ground leaves no airspeed forward.
+    with pytest.raises(ValueError, match=r"end_airspeed_kt: the airspeed \(eq 5\.7\) has no forward part.*wind_kt"):
+        approach(ah1, -6.0, 73.0, wind_kt=-73.0, strategy="groundspeed")
+
+
+def test_a_trajectory_of_too_many_control_points_is_refused_before_it_is_computed(ah1):
+    # 10^7 ft at 73 kt (123 ft/s) is 81,000 s of flight: over 400,000 revolutions of the AH-1's rotor.
+    with pytest.raises(ValueError, match=r"needs [0-9,]+ control points .* max_control_points = 20,000"):
+        build(ah1, [Segment(0.0, 1e7)], end_airspeed_kt=73.0)
+    few = build(ah1, [Segment(0.0, 2000.0)], end_airspeed_kt=73.0, max_control_points=90)
+    assert sum(few.element_counts) <= 90
+    with pytest.raises(ValueError, match="max_control_points = 80"):
+        build(ah1, [Segment(0.0, 2000.0)], end_airspeed_kt=73.0, max_control_points=80)
+
+
+def test_a_deceleration_that_ends_at_the_end_point_needs_no_final_leg(ah1):
+    ended = approach(ah1, -6.0, 93.0, decel_g=0.05, decel_end_x_ft=-500.0, final_airspeed_kt=53.0)
+    assert len(ended.element_counts) == 3  # level entry, descent at 93 kt, the deceleration to the end
+    assert float(units.ft_s_to_kt(ended.airspeed_ft_s[-1])) == pytest.approx(53.0, abs=0.5)
