@@ -36,13 +36,15 @@ def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0, t
     """A cheap, smooth sphere, made a JAX array of the default float: the builder's precision must
     reach the workers for their spheres to equal this process's. Obeys $QSAM_TEST_STOP."""
     action, _, at = os.environ.get(STOP, "").partition(" ")
-    if at == repr(mu):
+    if at == repr(mu) or action == "slow":
         if action == "interrupt":
             raise KeyboardInterrupt  # as Ctrl-C does
         if action == "exit-worker":
             os._exit(1)  # a worker process dying
         if action == "kill":
             os.kill(os.getpid(), signal.SIGKILL)
+        if action == "slow":  # every sphere takes a while, so that a kill lands mid-build
+            time.sleep(0.3)
         if action == "hang":  # a long sphere, during which the build's process is killed
             (pathlib.Path(os.environ[HANGING]) / str(os.getpid())).touch()
             time.sleep(600)
@@ -202,6 +204,36 @@ def test_workers_end_when_the_build_process_is_killed(tmp_path):
     for process in alive:
         process.kill()
     assert alive == [], f"{len(alive)} of the build's {len(descendants)} processes outlived it: {alive}"
+
+
+@pytest.mark.parametrize("saved", sorted(np.random.default_rng(20261224).choice(np.arange(1, 12), 2, replace=False)))
+def test_a_multi_worker_build_killed_at_any_point_resumes_to_the_same_bytes(reference_file, tmp_path, saved):
+    psutil = pytest.importorskip("psutil")
+    path = tmp_path / "db.nc"
+    script = (
+        "import jax; jax.config.update('jax_enable_x64', True)\n"
+        "from tests.spheres.test_build import _build\n"
+        f"_build({str(path)!r}, workers=2)\n"
+    )
+    environment = {**os.environ, STOP: "slow all"}
+    parent = subprocess.Popen([sys.executable, "-c", script], cwd=REPOSITORY, env=environment)
+    folder = tmp_path / "db.nc.parts"
+    try:
+        deadline = time.monotonic() + 240
+        while not (folder.is_dir() and len(list(folder.glob("sphere_*.npz"))) >= saved):
+            assert time.monotonic() < deadline and parent.poll() is None, "the build ended before the kill"
+            time.sleep(0.05)
+        descendants = psutil.Process(parent.pid).children(recursive=True)
+    finally:
+        parent.kill()
+        parent.wait()
+    _, alive = psutil.wait_procs(descendants, timeout=20)
+    for process in alive:
+        process.kill()
+    assert alive == [], f"{len(alive)} of the build's processes outlived it"
+    assert 0 < build_status(path).complete.sum() < len(MU) * len(ALPHA)
+    _build(path)  # resumed, in this process
+    assert filecmp.cmp(path, reference_file, shallow=False)
 
 
 @pytest.mark.slow
