@@ -42,6 +42,8 @@ from collections.abc import Callable, Sequence
 import jax
 import jax.numpy as jnp
 
+from ._cache import cache_dir
+
 FLAGS = (
     "-O3", "-march=native", "-std=c++17", "-shared", "-fPIC", "-fopenmp",
     "-fno-math-errno", "-fno-trapping-math", "-ffp-contract=off",
@@ -75,8 +77,6 @@ def _compiler_version(compiler: list[str]) -> str:
 
 def _library_path(version: str, source: pathlib.Path, flags: Sequence[str]) -> pathlib.Path:
     """Where `source`'s library built at `flags` by the compiler that reports `version` is cached."""
-    from .spheres._small import cache_dir  # not at import: spheres imports source, which imports this
-
     digest = hashlib.sha256()
     for part in (source.read_bytes(), " ".join(flags).encode(), version.encode(), jax.__version__.encode(),
                  _cpu_identity().encode()):

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from qsam_jax import _native
+from qsam_jax._cache import cache_dir
 from qsam_jax.source import _fast_farassat
-from qsam_jax.spheres._small import cache_dir
 
 KERNEL = _fast_farassat.KERNEL
 needs_kernel = pytest.mark.skipif(not KERNEL.available(), reason="no C++ compiler here: nothing is built")

@@ -20,6 +20,7 @@ import jax
 import numpy as np
 
 from .. import __version__, aircraft, units
+from .._cache import cache_dir
 from ._build import build
 from ._database import SphereDatabase, load
 
@@ -54,15 +55,6 @@ SMALL_MODEL = {
     "samples_per_revolution": 2048,
     "band_max_hz": 2500.0,
 }
-
-
-def cache_dir() -> pathlib.Path:
-    """Where cached databases live: ``$QSAM_JAX_CACHE``, else ``$XDG_CACHE_HOME/qsam_jax``, else
-    ``~/.cache/qsam_jax``."""
-    if "QSAM_JAX_CACHE" in os.environ:
-        return pathlib.Path(os.environ["QSAM_JAX_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache"
-    return pathlib.Path(base) / "qsam_jax"
 
 
 # The packages whose code decides a sphere's values: any edit to them names a new cache file.
