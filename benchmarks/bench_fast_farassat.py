@@ -4,7 +4,7 @@ Run ``python benchmarks/bench_fast_farassat.py`` from the repository root (about
 2 vCPU; ``--full`` adds the whole sphere through the XLA path, 1.5 minutes more). XLA's YNN
 fusion is switched off here (``XLA_FLAGS=--xla_cpu_experimental_ynn_fusion_type=``, faster for
 the XLA path, CPU-PERFORMANCE-NOTES). On the inputs `acoustic_pressure` gives
-`_farassat._pressure_at_observers` for the AH-1 at mu = 0.165, alpha_TPP = 3.63 deg and the
+`_farassat.xla_pressure_at_observers` for the AH-1 at mu = 0.165, alpha_TPP = 3.63 deg and the
 default `BVISourceModel` (2 blades x 64 stations, 2401 source samples, 6144 samples per window)
 it times, in the same process:
 
@@ -45,13 +45,13 @@ from qsam_jax.source import (  # noqa: E402
     sphere_observers,
 )
 from qsam_jax.source import _fast_farassat  # noqa: E402
-from qsam_jax.source._farassat import _pressure_at_observers  # noqa: E402
+from qsam_jax.source._farassat import xla_pressure_at_observers  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 
 
 def sphere_inputs(dtype, model=BVISourceModel()):
-    """`_pressure_at_observers`'s arguments for every sphere observer, as `acoustic_pressure` makes them."""
+    """`xla_pressure_at_observers`'s arguments for every sphere observer, as `acoustic_pressure` makes them."""
     ac = jax.tree.map(lambda x: jnp.asarray(x, dtype), qs.aircraft.load("AH-1"))
     state = operating_state(ac, jnp.asarray(MU, dtype), jnp.asarray(math.radians(ALPHA_DEG), dtype))
     loads = jax.jit(lambda s: blade_airloads(s, model))(state)
@@ -87,7 +87,7 @@ def main():
     print(f"compiled kernel available: {_fast_farassat.KERNEL.available()}; OpenMP threads: "
           f"{os.environ.get('OMP_NUM_THREADS', 'default (all cores)')}")
     kernel = jax.jit(lambda *a: _fast_farassat.pressure_at_observers(*a, n_t=n_t))
-    xla = jax.jit(lambda *a: _pressure_at_observers(*a, n_t=n_t))
+    xla = jax.jit(lambda *a: xla_pressure_at_observers(*a, n_t=n_t))
 
     results = {}
     for dtype in (jnp.float32, jnp.float64):

@@ -26,7 +26,8 @@ The acoustics (ours and NumPy's) run on the source samples that can reach a wind
 comparative runs: ``--subset N`` observers for the NumPy (and baseline) acoustics (24);
 ``--baseline REV`` also times, on that subset and in the same process, the acoustics as they
 were at git revision REV (its `_farassat.py` kernel on all the source samples; e.g. 6931be8,
-before the audible span and the packed table), checks the two agree (float32 here, and in
+before the audible span and the packed table; REV must predate the move of
+`windowed_loading_noise` to `_loading_noise.py`), checks the two agree (float32 here, and in
 float64 on 8 observers at the end), and prints the speed-up; ``--no-sphere`` skips the
 full sphere and the NumPy airloads (the subset comparisons only, a few minutes less).
 """
@@ -208,6 +209,9 @@ def load_baseline_kernel(revision: str):
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
+    if not hasattr(module, "windowed_loading_noise"):
+        raise SystemExit(f"--baseline {revision}: its _farassat.py has no windowed_loading_noise (a revision after "
+                         "the move to _loading_noise.py); name an older one")
     return module
 
 

@@ -22,7 +22,7 @@ from ._airloads import (
 )
 from ._biot_savart import segment_induced_velocity, segment_velocity
 from ._bvi_geometry import BVIIntersections, blade_vortex_intersections, trace_mach_number
-from ._farassat import loading_noise
+from ._loading_noise import loading_noise
 from ._model import BVISourceModel, OperatingState, operating_state
 from ._sphere import RadiationSphere, radiation_sphere, sphere_grid, sphere_observers
 from ._wake import TipVortexWake, beddoes_inflow, core_radius, prescribed_wake, vortex_circulation, wake_height

@@ -5,7 +5,7 @@
 2. Farassat's formulation 1A, forward in time over `source_revolutions` (2) revolutions of
    source time, each station's history resampled by cubic splines onto the observer's uniform
    time grid and summed (`qsam_jax.source.loading_noise`; here its blocked form with times
-   relative to each observer, `_farassat.windowed_loading_noise`).
+   relative to each observer, `_loading_noise.windowed_loading_noise`).
 3. Each observer hears one revolution: the window from the arrival of the hub's signal emitted
    at the revolution's start (tau = 0, reference blade at psi = 0) to that of the signal emitted
    at its end, tau = T (`observer_windows`), the seed's definition.
@@ -45,7 +45,7 @@ from jaxtyping import Array, ArrayLike, Float
 from .. import units
 from .._validation import is_concrete, refuse_if
 from ._airloads import BladeAirloads, lifting_line_points
-from ._farassat import windowed_loading_noise
+from ._loading_noise import windowed_loading_noise
 from ._model import BVISourceModel, OperatingState
 
 AUDIBLE_MARGIN_REVOLUTIONS = 0.25
@@ -217,7 +217,7 @@ def acoustic_pressure(
     The dipoles' source times must be uniform (as `rotor_dipoles` makes them). Each observer's
     window has its own start and length; times are taken relative to each observer's distance
     from the frame origin, so that float32 keeps the reception times to ~1e-5 of a sample
-    (`_farassat.windowed_loading_noise`, with its M_r >= 1 refusal).
+    (`_loading_noise.windowed_loading_noise`, with its M_r >= 1 refusal).
     """
     n_tau = dipoles.source_time.size
     reference = jnp.zeros_like(observers)  # the sphere's centre

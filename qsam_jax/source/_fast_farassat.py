@@ -1,9 +1,9 @@
-"""A compiled CPU kernel for `_farassat._pressure_at_observers` (XLA FFI), drop-in.
+"""A compiled CPU kernel for `_farassat.xla_pressure_at_observers` (XLA FFI), drop-in.
 
-`pressure_at_observers` takes the arguments and returns the values of
-`_farassat._pressure_at_observers` (eq 2.19, 2.20 per source sample; knots on each observer's
-grid relative to its distance; the C^1 cubic Hermite with three-point slopes; summed over the
-sources; the least 1 - M_r of each source). XLA on CPU has no good form for the sequential
+`pressure_at_observers` takes the arguments and returns the values of the XLA path
+`_farassat.xla_pressure_at_observers` (eq 2.19, 2.20 per source sample; knots on each
+observer's grid relative to its distance; the C^1 cubic Hermite with three-point slopes; summed
+over the sources; the least 1 - M_r of each source). XLA on CPU has no good form for the sequential
 merge of knots and grid points (it spends ~120 core-ns per observer, source and grid point on
 the histogram, cumulative sum and gathers); `_farassat_kernel.cc`, next to this file, does the
 merge as a loop, evaluating each interval's cubic at the grid points it holds (a few ns each).
@@ -48,11 +48,11 @@ def _kernel(observers, reference, window_start, window_step, source_time_start, 
     """The FFI call, with the observer constants computed exactly as `_farassat` computes them."""
     dtype = observers.dtype
     n_tau = source_time_residual.size
-    # As in _farassat._pressure_at_observers and _knot_grid:
+    # As in _farassat.xla_pressure_at_observers and _knot_grid:
     start_index = (source_time_start - window_start) / window_step
     step_ratio = source_time_step / window_step
     sound_speed_steps = sound_speed * window_step
-    hi, lo = _farassat._exact_product_split(step_ratio, n_tau)
+    hi, lo = _farassat.exact_product_split(step_ratio, n_tau)
     start_floor = jnp.floor(start_index)
     params = jnp.stack([start_floor, start_index - start_floor, hi, lo, sound_speed_steps, window_step], axis=-1)
     position, velocity, acceleration, force, force_rate = (jnp.moveaxis(x, -1, 1) for x in sources)
@@ -70,7 +70,7 @@ def _kernel(observers, reference, window_start, window_step, source_time_start, 
 
 
 _native_fn = _native.xla_gradient(
-    _kernel, lambda *a: _farassat._pressure_at_observers(*a[:-1], n_t=a[-1]), nondiff_argnums=(9,)
+    _kernel, lambda *a: _farassat.xla_pressure_at_observers(*a[:-1], n_t=a[-1]), nondiff_argnums=(9,)
 )
 _native_jit = jax.jit(_native_fn, static_argnums=(9,))
 
@@ -79,7 +79,7 @@ def pressure_at_observers(
     observers, reference, window_start, window_step, source_time_start, source_time_step, source_time_residual,
     sources, sound_speed, *, n_t,
 ):
-    """`_farassat._pressure_at_observers` (same arguments and results) by the compiled kernel.
+    """`_farassat.xla_pressure_at_observers` (same arguments and results) by the compiled kernel.
 
     Pressure (Pa, n_obs x n_t) at t_j = window_start + j window_step + |x - reference| / c, and
     the least 1 - M_r of each source over all observers. Falls back to the XLA path where the
@@ -90,5 +90,5 @@ def pressure_at_observers(
               source_time_residual, tuple(sources), sound_speed)
     # The FFI targets are registered for the CPU only: on a GPU or TPU backend, the XLA path.
     if not KERNEL.runs(jnp.result_type(observers)):
-        return _farassat._pressure_at_observers(*arrays, n_t=n_t)
+        return _farassat.xla_pressure_at_observers(*arrays, n_t=n_t)
     return _native_jit(*arrays, n_t)

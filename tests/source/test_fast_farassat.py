@@ -1,4 +1,4 @@
-"""The compiled Farassat kernel computes what the XLA path `_farassat._pressure_at_observers` does.
+"""The compiled Farassat kernel computes what the XLA path `_farassat.xla_pressure_at_observers` does.
 
 Independent implementation checked against: the XLA path (eq 2.19-2.20, the relative knot grid,
 the three-point-slope cubic Hermite), on random moving dipoles and on a coarse AH-1 sphere's
@@ -33,7 +33,7 @@ from qsam_jax.source import (
 )
 from qsam_jax import _native
 from qsam_jax.source import _fast_farassat
-from qsam_jax.source._farassat import _pressure_at_observers
+from qsam_jax.source._farassat import xla_pressure_at_observers
 
 # The fallback tests run everywhere; those of the kernel itself need a C++ compiler.
 native = pytest.mark.skipif(
@@ -91,7 +91,7 @@ SPHERE_MODEL = BVISourceModel(
 
 @jax.jit
 def sphere_inputs(mu, alpha_tpp):
-    """`_pressure_at_observers`'s arguments for a coarse AH-1 sphere, as `acoustic_pressure` makes
+    """`xla_pressure_at_observers`'s arguments for a coarse AH-1 sphere, as `acoustic_pressure` makes
     them, and the observers' window durations."""
     model = SPHERE_MODEL
     state = operating_state(qs.aircraft.load("AH-1"), mu, alpha_tpp)
@@ -115,7 +115,7 @@ def sphere():
     """The coarse sphere's inputs (float64; and rounded to float32) and the XLA path's float64 result."""
     double = sphere_inputs(jnp.asarray(0.165), jnp.asarray(math.radians(3.0)))
     single = jax.tree.map(lambda x: x.astype(jnp.float32), double)
-    return double, single, _pressure_at_observers(*double[0], n_t=SPHERE_MODEL.samples_per_revolution)
+    return double, single, xla_pressure_at_observers(*double[0], n_t=SPHERE_MODEL.samples_per_revolution)
 
 
 def assert_same_pressure(ours, theirs, rtol):
@@ -132,7 +132,7 @@ def assert_same_pressure(ours, theirs, rtol):
 def test_random_moving_dipoles_match_the_xla_path_in_float64(seed, n_obs):
     args, n_t = random_dipoles(seed, n_obs=n_obs)
     ours = _fast_farassat.pressure_at_observers(*args, n_t=n_t)
-    theirs = _pressure_at_observers(*args, n_t=n_t)
+    theirs = xla_pressure_at_observers(*args, n_t=n_t)
     assert_same_pressure(ours, theirs, rtol=1e-12)
     # The windows reach past the received span: some samples get no sound (zero), as in XLA.
     silent = np.asarray(theirs[0]) == 0.0
@@ -144,9 +144,9 @@ def test_random_moving_dipoles_match_the_xla_path_in_float64(seed, n_obs):
 def test_float32_random_dipoles_stay_as_close_to_float64_as_the_xla_path():
     args64, n_t = random_dipoles(3, uniform=True)
     args32, _ = random_dipoles(3, uniform=True, dtype=jnp.float32)
-    exact = np.asarray(_pressure_at_observers(*args64, n_t=n_t)[0])
+    exact = np.asarray(xla_pressure_at_observers(*args64, n_t=n_t)[0])
     ours = np.asarray(_fast_farassat.pressure_at_observers(*args32, n_t=n_t)[0], np.float64)
-    theirs = np.asarray(_pressure_at_observers(*args32, n_t=n_t)[0], np.float64)
+    theirs = np.asarray(xla_pressure_at_observers(*args32, n_t=n_t)[0], np.float64)
     scale = np.max(np.abs(exact))
     # Rounding of the same float32 operations: the kernel's error is the XLA path's, to a few ulp.
     assert np.max(np.abs(ours - exact)) < 2.0 * np.max(np.abs(theirs - exact)) + 1e-6 * scale
@@ -208,7 +208,7 @@ def test_gradients_are_the_xla_paths():
 
         return jax.jit(jax.grad(value, argnums=(0, 1, 2)))(args[0], args[7][3], args[8])
 
-    ours, theirs = loss(_fast_farassat.pressure_at_observers), loss(_pressure_at_observers)
+    ours, theirs = loss(_fast_farassat.pressure_at_observers), loss(xla_pressure_at_observers)
     for g, h in zip(ours, theirs):
         np.testing.assert_allclose(g, h, rtol=1e-12, atol=1e-14 * float(jnp.max(jnp.abs(h))))
     assert float(jnp.max(jnp.abs(theirs[1]))) > 0.0
@@ -219,7 +219,7 @@ def test_the_environment_variable_selects_the_xla_path(monkeypatch):
     assert not _fast_farassat.KERNEL.available()
     args, n_t = random_dipoles(8)
     fallback = _fast_farassat.pressure_at_observers(*args, n_t=n_t)
-    expected = _pressure_at_observers(*args, n_t=n_t)
+    expected = xla_pressure_at_observers(*args, n_t=n_t)
     np.testing.assert_array_equal(fallback[0], expected[0])
     np.testing.assert_array_equal(fallback[1], expected[1])
 
@@ -230,7 +230,7 @@ def test_without_a_compiler_it_warns_once_and_uses_the_xla_path(monkeypatch, tmp
     args, n_t = random_dipoles(9)
     with pytest.warns(RuntimeWarning, match="no C\\+\\+ compiler found"):
         fallback = _fast_farassat.pressure_at_observers(*args, n_t=n_t)
-    np.testing.assert_array_equal(fallback[0], _pressure_at_observers(*args, n_t=n_t)[0])
+    np.testing.assert_array_equal(fallback[0], xla_pressure_at_observers(*args, n_t=n_t)[0])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         _fast_farassat.pressure_at_observers(*args, n_t=n_t)  # no second warning
@@ -247,4 +247,4 @@ def test_on_another_backend_the_xla_path_is_used(monkeypatch):
     monkeypatch.setattr(_fast_farassat.jax, "default_backend", lambda: "gpu")
     args, n_t = random_dipoles(10, n_obs=2, n_src=1, n_tau=60, n_t=64)
     fallback = _fast_farassat.pressure_at_observers(*args, n_t=n_t)
-    np.testing.assert_array_equal(fallback[0], _pressure_at_observers(*args, n_t=n_t)[0])
+    np.testing.assert_array_equal(fallback[0], xla_pressure_at_observers(*args, n_t=n_t)[0])
