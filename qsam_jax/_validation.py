@@ -89,3 +89,24 @@ def check_choice(name: str, value, choices) -> None:
     """Refuse a string (or other static option) that is not one of `choices`."""
     if value not in choices:
         raise ValueError(f"{name} = {value!r} is not one of {sorted(choices)!r}")
+
+
+def check_axis(
+    name: str,
+    values,
+    *,
+    lower: float | None = None,
+    upper: float | None = None,
+    lower_inclusive: bool = True,
+    upper_inclusive: bool = True,
+    units: str = "",
+):
+    """A grid coordinate: a non-empty, strictly ascending 1-D array within [lower, upper] (as `check_range`)."""
+    values = jnp.asarray(values)
+    if values.ndim != 1 or values.shape[0] == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D array, got shape {values.shape}")
+    values = check_range(
+        name, values, lower, upper, lower_inclusive=lower_inclusive, upper_inclusive=upper_inclusive, units=units
+    )
+    xp = np if is_concrete(values) else jnp  # NumPy: no per-shape compilation of eager JAX ops
+    return refuse_if(values, xp.any(xp.diff(values) <= 0), f"{name} must be strictly ascending")

@@ -12,7 +12,7 @@ import numpy as np
 from .. import aircraft, spheres, units
 from ..spheres import PrecisionMismatchError
 from .._validation import check_range
-from . import _args, _pending
+from . import _args
 
 
 def add_parser(subparsers) -> None:
@@ -120,19 +120,11 @@ def run_build(args: argparse.Namespace) -> int:
         )
     ac = aircraft.load(args.aircraft)
     try:
-        sphere_fn = spheres.default_sphere_fn()
-    except NotImplementedError as error:
-        raise _pending.NotAvailableError(
-            "'qsam spheres build' is not available yet in this version (it needs the BVI source model, "
-            "qsam_jax.source.radiation_sphere)"
-        ) from error
-    try:
         db = spheres.build(
             ac,
             mu=mu,
             alpha_tpp=units.deg_to_rad(alpha_deg),
             path=args.out,
-            sphere_fn=sphere_fn,
             workers=workers,
             scheduler=args.scheduler,
             progress=not args.no_progress,

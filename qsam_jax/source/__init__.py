@@ -1,6 +1,6 @@
 """BVI source model (seed ch. 2.2): the induced velocity of the prescribed tip-vortex wake
 (Biot–Savart with a Scully core, eq 2.15) and the loading noise of compact lift dipoles
-(Farassat formulation 1A, eq 2.18–2.20)."""
+(Farassat formulation 1A, eq 2.18–2.20), on radiation spheres with their average power P_av (eq 2.21)."""
 
 from ._acoustics import (
     CompactDipoles,
@@ -24,6 +24,7 @@ from ._biot_savart import segment_induced_velocity, segment_velocity
 from ._bvi_geometry import BVIIntersections, blade_vortex_intersections, trace_mach_number
 from ._loading_noise import loading_noise
 from ._model import BVISourceModel, OperatingState, operating_state
+from ._power import average_power_db, cell_area_weights, check_sphere_grid
 from ._sphere import RadiationSphere, radiation_sphere, sphere_grid, sphere_observers
 from ._wake import TipVortexWake, beddoes_inflow, core_radius, prescribed_wake, vortex_circulation, wake_height
 
@@ -36,11 +37,14 @@ __all__ = [
     "RadiationSphere",
     "TipVortexWake",
     "acoustic_pressure",
+    "average_power_db",
     "band_mean_square",
     "beddoes_inflow",
     "blade_airloads",
     "blade_element_lift",
     "blade_vortex_intersections",
+    "cell_area_weights",
+    "check_sphere_grid",
     "core_radius",
     "hub_position",
     "induced_normal_velocity",

@@ -34,7 +34,6 @@ from .. import units
 from .._validation import refuse_if
 from ..aircraft import Rotorcraft
 from ..atmosphere import third_octave_bands
-from ..spheres import average_power_db
 from ._acoustics import (
     _value,
     acoustic_pressure,
@@ -47,6 +46,7 @@ from ._acoustics import (
 )
 from ._airloads import blade_airloads
 from ._model import BVISourceModel, OperatingState, operating_state
+from ._power import average_power_db
 
 
 class RadiationSphere(eqx.Module):
@@ -58,7 +58,7 @@ class RadiationSphere(eqx.Module):
     - `band_hz`: exact one-third-octave mid-band frequencies (IEC 61260-1), Hz.
     - `radius_ft`: the sphere's radius, ft.
     - `average_power_db`: P_av (eq 2.21, 5.2), each grid point's bands summed in energy and
-      weighted by its cell's exact area (`qsam_jax.spheres.average_power_db`).
+      weighted by its cell's exact area (`qsam_jax.source.average_power_db`).
     - `mu`, `alpha_tpp`: the state it was computed at (alpha_TPP in rad).
     """
 

@@ -19,7 +19,7 @@ db = qs.spheres.build(ac, mu=..., alpha_tpp=..., thrust_coefficient=[...], path=
 db.select(mu, alpha_tpp, thrust_coefficient=c_t)   # multilinear in energy over every axis
 db.at(thrust_coefficient=c_t, hover_tip_mach=m_h)  # the (mu, alpha_TPP) slice the ground mapping takes
 db.average_power_db()               # P_av (eq 2.21, 5.2) of every sphere
-qs.spheres.cell_area_weights(psi, theta); qs.spheres.average_power_db(spl_db, psi, theta)
+qs.spheres.average_power_db(spl_db, psi, theta)  # = qs.source.average_power_db; cell_area_weights too
 qs.spheres.build_status("ah1.nc")   # an unfinished build's progress (a running one holds ah1.nc.parts/build.lock)
 qs.spheres.small_database()         # the cached small AH-1 database of the demo and the trend checks
 ```
@@ -29,10 +29,10 @@ library. Their `checksum` attribute is a sha256 over every array as canonical fl
 little-endian bytes and the metadata (`qsam_jax.spheres._checksum`), checked by `load`.
 """
 
+from ..source import average_power_db, cell_area_weights  # P_av is a sphere's: re-exported here
 from ._build import BuildStatus, PrecisionMismatchError, build, build_status, default_sphere_fn
 from ._parts import BuildLockedError
 from ._database import GRID_AXES, SCHEMA_VERSION, SphereDatabase, load
-from ._power import average_power_db, cell_area_weights
 from ._select import METHODS
 from ._small import SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small_database, small_database_path
 

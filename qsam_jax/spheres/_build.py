@@ -36,7 +36,7 @@ import numpy as np
 from jaxtyping import ArrayLike, Float
 from tqdm.auto import tqdm
 
-from .. import __version__
+from .. import __version__, source
 from ..aircraft import Rotorcraft
 from . import _checks, _parts
 from ._database import OPTIONAL_AXES, SphereDatabase, aircraft_metadata, load, model_to_json, schema_version_of
@@ -46,16 +46,7 @@ Point = tuple[_parts.Index, float, float, dict[str, float]]  # grid index, mu, a
 
 
 def default_sphere_fn() -> SphereFunction:
-    """`qsam_jax.source.radiation_sphere`, the BVI source model (imported only when asked for).
-
-    **Raises:** `NotImplementedError` while this version of the library does not have it.
-    """
-    source = importlib.import_module("qsam_jax.source")
-    if not hasattr(source, "radiation_sphere"):
-        raise NotImplementedError(
-            "the BVI source model (qsam_jax.source.radiation_sphere) is not available yet in this version; "
-            "pass sphere_fn to build from another sphere function"
-        )
+    """`qsam_jax.source.radiation_sphere`, the BVI source model: the sphere function `build` uses by default."""
     return source.radiation_sphere
 
 
@@ -94,8 +85,7 @@ def _check_sphere(sphere: dict[str, np.ndarray], reference: dict[str, np.ndarray
     """Refuse a sphere with non-finite levels, or laid out unlike `reference` (else: with bad coordinates)."""
     if reference is None:
         try:
-            _checks.azimuth(sphere["psi"])
-            _checks.elevation(sphere["theta"])
+            source.check_sphere_grid(sphere["psi"], sphere["theta"])
             _checks.band_centres(sphere["band_hz"])
         except ValueError as error:
             raise ValueError(f"the sphere at {where}: {error}") from error
@@ -274,8 +264,8 @@ def build(
       worker (default 1; more spares task overhead for cheap spheres).
     - `float64`: compute the spheres in float64 (True) or float32 (False); None (the default):
       in this process's JAX precision (`jax_enable_x64`). The source model's float32 spheres
-      agree with its float64 ones to 0.0005 dB within 30 dB of the maximum (tests/source), in
-      about half the time. Only the spheres' computation is in that precision: the database's
+      agree with its float64 ones to within 0.1 dB within 30 dB of a sphere's maximum and 0.05 dB
+      within 60 dB (the tolerances tests/source/test_sphere.py asserts), in about half the time. Only the spheres' computation is in that precision: the database's
       arrays are in the caller's (float64 under `jax_enable_x64`), its grid exact.
     - `sphere_kwargs`: JSON-serialisable parameters for `sphere_fn`; with its name, the float
       precision (``"float64"``: true or false) and the library version they are the database's
@@ -296,9 +286,8 @@ def build(
     others; `PrecisionMismatchError` (a `ValueError`) for a database or parts folder at `path`
     that is this one computed in the other float precision; `BuildLockedError` (a
     `FileExistsError`) while another build holds the folder's lock, naming the lock file, its
-    holder and how to clear a stale lock; `NotImplementedError` if
-    `sphere_fn` is None and the source model is not available; whatever `sphere_fn` raises (with
-    a note saying where the saved spheres are).
+    holder and how to clear a stale lock; whatever `sphere_fn` raises (with a note saying where
+    the saved spheres are).
     """
     path = pathlib.Path(path)
     axes = {"mu": np.asarray(mu, dtype=np.float64), "alpha_tpp": np.asarray(alpha_tpp, dtype=np.float64)}

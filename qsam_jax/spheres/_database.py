@@ -16,11 +16,11 @@ import numpy as np
 import xarray as xr
 from jaxtyping import Array, ArrayLike, Bool, Float
 
-from .. import __version__, performance, units
+from .. import __version__, performance, source, units
 from .._io import atomic_path
 from .._validation import _describe, check_choice, check_finite, check_range, is_concrete, refuse_if
 from ..aircraft import Rotorcraft
-from . import _checks, _power, _select
+from . import _checks, _select
 from ._checksum import content_checksum
 
 # The newest file layout this version writes and reads. 1: spheres over a (mu, alpha_TPP) grid,
@@ -186,7 +186,7 @@ class SphereDatabase(eqx.Module):
         """The database of `fields`, each checked (see `from_arrays`); missing spheres' levels become NaN."""
         mu = _checks.advance_ratio(fields.pop("mu"))
         alpha_tpp = _checks.tip_path_plane_angle(fields.pop("alpha_tpp"))
-        psi, theta = _checks.azimuth(fields.pop("psi")), _checks.elevation(fields.pop("theta"))
+        psi, theta = source.check_sphere_grid(fields.pop("psi"), fields.pop("theta"))
         band_hz = _checks.band_centres(fields.pop("band_hz"))
         optional = {name: _checks.rotor_axis(name, fields.pop(name)) for name in OPTIONAL_AXES}
         axes = tuple(name for name, values in optional.items() if values.ndim == 1)
@@ -402,13 +402,13 @@ class SphereDatabase(eqx.Module):
             )
 
     def cell_area_weights(self) -> Float[Array, "n_psi n_theta"]:
-        """dA_j / A_s of every (psi, theta) cell (see `qsam_jax.spheres.cell_area_weights`)."""
-        return _power.cell_area_weights(self.psi, self.theta)
+        """dA_j / A_s of every (psi, theta) cell (see `qsam_jax.source.cell_area_weights`)."""
+        return source.cell_area_weights(self.psi, self.theta)
 
     def average_power_db(self) -> Float[Array, "n_mu n_alpha *n_ct_n_mh"]:
         """P_av (eq 2.21, 5.2) of every sphere (over every grid axis), bands summed in energy; NaN where a
         sphere is missing."""
-        return _power.average_power_db(self.spl_db, self.psi, self.theta)
+        return source.average_power_db(self.spl_db, self.psi, self.theta)
 
     # --- identity, file and dataset ------------------------------------------------------------
 

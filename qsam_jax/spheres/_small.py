@@ -5,8 +5,10 @@ resumable and returns a finished database unchanged, so the cache needs no bookk
 own. The file name carries a hash of everything that made it (aircraft data, grid, source
 model settings, and the code of the packages that compute spheres), so a changed model never
 reads a stale file. The spheres are always computed
-in float32 (tests/source show float32 within 0.1 dB of float64 where levels matter), so the
-float64 test suite and the float32 command line share one file.
+in float32, so the float64 test suite and the float32 command line share one file:
+tests/source/test_sphere.py asserts the source model's float32 band levels within 0.1 dB of
+float64 within 30 dB of a sphere's maximum, and within 0.05 dB within 60 dB
+(`test_float32_keeps_the_kilohertz_bands_at_25_radii`).
 """
 
 from __future__ import annotations

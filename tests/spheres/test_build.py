@@ -220,7 +220,7 @@ def test_a_float32_build_stores_float32_spheres_in_float64_and_resumes_only_in_f
         _build(path, float64=True)
 
 
-def test_bad_spheres_and_options_are_refused(tmp_path, monkeypatch):
+def test_bad_spheres_and_options_are_refused(tmp_path):
     ac = qs.aircraft.load("AH-1")
     with pytest.raises(ValueError, match=r"the sphere at mu = 0\.1, alpha_tpp = .* non-finite"):
         build(ac, mu=MU, alpha_tpp=ALPHA, path=tmp_path / "bad.nc", sphere_fn=bad_sphere, progress=False)
@@ -235,10 +235,6 @@ def test_bad_spheres_and_options_are_refused(tmp_path, monkeypatch):
         arguments = {"mu": MU, "alpha_tpp": ALPHA, "path": tmp_path / "x.nc", "sphere_fn": analytic_sphere, **options}
         with pytest.raises(ValueError, match=match):
             build(ac, **arguments)
-    monkeypatch.delattr(qs.source, "radiation_sphere", raising=False)
-    with pytest.raises(NotImplementedError, match="not available yet"):
-        build(ac, mu=MU, alpha_tpp=ALPHA, path=tmp_path / "x.nc")
-    assert not (tmp_path / "x.nc").exists() and not (tmp_path / "x.nc.parts").exists()
 
 
 def test_build_status_refuses_a_folder_that_is_not_a_build(tmp_path):

@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from qsam_jax.spheres import average_power_db, cell_area_weights
+from qsam_jax.source import average_power_db, cell_area_weights
 
 PSI = np.deg2rad(np.arange(0.0, 360.0, 30.0))  # 12 azimuths
 THETA = np.deg2rad(np.arange(-90.0, 31.0, 5.0))  # the seed's 5 deg sphere, -90 to +30 deg
