@@ -285,4 +285,4 @@ def sound_pressure_level_db(
     into that plane when the rotor stays in it (alpha_TPP = 0), which would be -inf dB.
     """
     relative = jnp.asarray(mean_square_pa2) / units.REFERENCE_PRESSURE_PA**2
-    return 10.0 * jnp.log10(jnp.maximum(relative, 10.0 ** (floor_db / 10.0)))
+    return units.energy_to_db(jnp.maximum(relative, units.db_to_energy(floor_db)))
