@@ -32,7 +32,8 @@ little-endian bytes and the metadata (`qsam_jax.spheres._checksum`), checked by 
 from ..source import average_power_db, cell_area_weights  # P_av is a sphere's: re-exported here
 from ._build import BuildStatus, PrecisionMismatchError, build, build_status, default_sphere_fn
 from ._parts import BuildLockedError
-from ._database import GRID_AXES, SCHEMA_VERSION, SphereDatabase, load
+from ._database import SphereDatabase, load
+from ._schema import GRID_AXES, SCHEMA_VERSION
 from ._select import METHODS
 from ._small import SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small_database, small_database_path
 

@@ -39,7 +39,8 @@ from tqdm.auto import tqdm
 from .. import __version__, source
 from ..aircraft import Rotorcraft
 from . import _checks, _parts
-from ._database import OPTIONAL_AXES, SphereDatabase, aircraft_metadata, load, model_to_json, schema_version_of
+from ._database import SphereDatabase, aircraft_metadata, load, model_to_json
+from ._schema import OPTIONAL_AXES, schema_version_of
 
 SphereFunction = Callable[..., Any]  # (aircraft, mu, alpha_tpp, **kwargs) -> object with the SPHERE_ARRAYS
 Point = tuple[_parts.Index, float, float, dict[str, float]]  # grid index, mu, alpha_tpp, C_T / M_H keywords

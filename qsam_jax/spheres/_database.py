@@ -1,4 +1,5 @@
-"""`SphereDatabase`: the stored matrix of radiation spheres (section 5.1.2), its file, and selection."""
+"""`SphereDatabase`: the stored matrix of radiation spheres (section 5.1.2), its metadata and selection;
+its file is `_netcdf`'s, its layout `_schema`'s."""
 
 from __future__ import annotations
 
@@ -16,66 +17,11 @@ import numpy as np
 import xarray as xr
 from jaxtyping import Array, ArrayLike, Bool, Float
 
-from .. import __version__, performance, source, units
-from .._io import atomic_path
+from .. import performance, source, units
 from .._validation import _describe, check_choice, check_finite, check_range, is_concrete, refuse_if
 from ..aircraft import Rotorcraft
-from . import _checks, _select
-from ._checksum import content_checksum
-
-# The newest file layout this version writes and reads. 1: spheres over a (mu, alpha_TPP) grid,
-# C_T and M_H scalars (every file before the optional axes); 2: also a C_T and/or M_H axis. A
-# database is written with the oldest version that describes it, so a (mu, alpha_TPP) one is the
-# same file, checksum included, as before, and older readers refuse files with those axes.
-SCHEMA_VERSION = 2
-
-# The axes of the grid of spheres, in the order of spl_db's leading dimensions; the last two only
-# when the database varies over them (each is then a 1-D coordinate of two or more values).
-GRID_AXES = ("mu", "alpha_tpp", "thrust_coefficient", "hover_tip_mach")
-OPTIONAL_AXES = GRID_AXES[2:]
-SYMBOLS = {"mu": "mu", "alpha_tpp": "alpha_TPP", "thrust_coefficient": "C_T", "hover_tip_mach": "M_H"}
-
-# Every array of a database, as it is named in the Module and in its file: (dimensions, units,
-# long name), the dimensions of a database without C_T or M_H axes (`field_dims` adds them).
-# Scalars with no dimensions are scalar coordinates of the file (CF), except k_d.
-FIELDS: dict[str, tuple[tuple[str, ...], str, str]] = {
-    "mu": (("mu",), "1", "advance ratio mu = V / (Omega R)"),
-    "alpha_tpp": (("alpha_tpp",), "rad", "tip-path-plane angle alpha_TPP, positive nose up (eq 5.1)"),
-    "psi": (("psi",), "rad", "sphere azimuth: 0 aft, positive in the rotor's direction of rotation"),
-    "theta": (("theta",), "rad", "sphere elevation above the tip-path plane (negative below)"),
-    "band_hz": (("band_hz",), "Hz", "one-third-octave band centre frequency"),
-    "spl_db": (
-        ("mu", "alpha_tpp", "psi", "theta", "band_hz"),
-        "dB",
-        "one-third-octave band sound pressure level re 20 uPa on the radiation sphere",
-    ),
-    "complete": (("mu", "alpha_tpp"), "1", "the sphere at this (mu, alpha_tpp) is in the database"),
-    "radius_ft": ((), "ft", "radius of the radiation sphere"),
-    "drag_coefficient": ((), "1", "k_d = rho (Omega R)^2 f / (2 W): D / W = k_d mu^2 (eq 5.1)"),
-    "thrust_coefficient": ((), "1", "thrust coefficient C_T = W / (rho A (Omega R)^2), held constant"),
-    "hover_tip_mach": ((), "1", "hover tip Mach number M_H = Omega R / a0, held constant"),
-}
-DATA_VARIABLES = ("spl_db", "complete", "drag_coefficient")  # the others are (scalar) coordinates
-METADATA = ("aircraft_name", "aircraft_json", "model_json", "schema_version")  # global attributes
-AXIS_LONG_NAMES = {
-    "thrust_coefficient": "thrust coefficient C_T = T / (rho A (Omega R)^2) of the spheres (a grid axis)",
-    "hover_tip_mach": "hover tip Mach number M_H = Omega R / a0 of the spheres (a grid axis)",
-}
-
-
-def field_dims(name: str, optional_axes: tuple[str, ...]) -> tuple[str, ...]:
-    """The dimensions of the array `name` of a database whose grid has the `optional_axes` too."""
-    if name in OPTIONAL_AXES:
-        return (name,) if name in optional_axes else ()
-    dims = FIELDS[name][0]
-    if name in ("spl_db", "complete"):
-        return (*dims[:2], *optional_axes, *dims[2:])
-    return dims
-
-
-def schema_version_of(optional_axes: tuple[str, ...]) -> int:
-    """The oldest file layout that describes a database with the `optional_axes` (see SCHEMA_VERSION)."""
-    return 2 if optional_axes else 1
+from . import _checks, _netcdf, _select
+from ._schema import FIELDS, METADATA, OPTIONAL_AXES, SYMBOLS, schema_version_of
 
 
 class SphereDatabase(eqx.Module):
@@ -419,7 +365,10 @@ class SphereDatabase(eqx.Module):
         Computed from the values held, so it always describes them; `save` records it and
         `load` checks it. A float32 database hashes its float32 values (exactly upcast).
         """
-        return _content_checksum({name: getattr(self, name) for name in FIELDS}, self._metadata())
+        return _netcdf.checksum(self._arrays(), self._metadata())
+
+    def _arrays(self) -> dict[str, Array]:
+        return {name: getattr(self, name) for name in FIELDS}
 
     def _metadata(self) -> dict[str, str | int]:
         return {name: getattr(self, name) for name in METADATA}
@@ -433,32 +382,7 @@ class SphereDatabase(eqx.Module):
         psi, theta, band_hz), complete (the grid's axes) and drag_coefficient; the metadata and
         `checksum` as global attributes (the JSON ones as strings).
         """
-        optional = self.axes[2:]
-        variables = {  # copies, so that the dataset can be edited
-            name: (
-                field_dims(name, optional),
-                np.array(getattr(self, name)),
-                {"units": unit, "long_name": AXIS_LONG_NAMES[name] if name in optional else long_name},
-            )
-            for name, (_, unit, long_name) in FIELDS.items()
-        }
-        attrs = {
-            "title": "qsam_jax radiation-sphere database (Q-SAM acoustic database, section 5.1.2)",
-            "Conventions": "CF-1.10",
-            "source": f"qsam_jax {__version__}",
-            **self._metadata(),
-            "checksum": self.checksum,
-            "comment": (
-                "spl_db is the one-third-octave band SPL over one rotor revolution on a sphere fixed to the medium, "
-                "centred on the mid-interval hub position, its theta = 0 plane parallel to the tip-path plane; "
-                "spheres where complete is 0 are missing (NaN). checksum: sha256 over, for each of mu, alpha_tpp, "
-                "psi, theta, band_hz, spl_db, complete, radius_ft, drag_coefficient, thrust_coefficient, "
-                "hover_tip_mach in turn, its name and shape (e.g. 'mu(3,)') and a NUL byte, then its values as "
-                "float64 little-endian (NaN as 0x7ff8000000000000); then for each of aircraft_name, aircraft_json, "
-                "model_json, schema_version its name, a NUL byte, its value and a NUL byte (UTF-8)."
-            ),
-        }
-        return xr.Dataset({name: variables.pop(name) for name in DATA_VARIABLES}, coords=variables, attrs=attrs)
+        return _netcdf.to_dataset(self._arrays(), self._metadata(), self.axes[2:])
 
     @classmethod
     def from_dataset(cls, dataset: xr.Dataset) -> SphereDatabase:
@@ -469,24 +393,14 @@ class SphereDatabase(eqx.Module):
         (one selected to a scalar, e.g. ``.sel(thrust_coefficient=0.005)``, is not), and the
         database's `schema_version` is the one its layout needs.
         """
-        _check_schema(dataset, "the dataset")
-        missing = [name for name in FIELDS if name not in dataset.variables]
-        if missing:
-            raise ValueError(f"the dataset lacks the sphere database variable(s) {', '.join(missing)}")
-        optional = tuple(name for name in OPTIONAL_AXES if name in dataset.dims)
-        arrays = {name: jnp.asarray(dataset[name].transpose(*field_dims(name, optional)).values) for name in FIELDS}
-        metadata = {name: dataset.attrs[name] for name in METADATA if name != "schema_version"}
-        return cls._checked(**arrays, **metadata)
+        return cls._checked(**_netcdf.dataset_fields(dataset))
 
     def save(self, path: str | os.PathLike[str]) -> pathlib.Path:
         """Write the database as a netCDF file (`to_dataset`), atomically; returns the path.
 
         The file is self-describing: ``xarray.open_dataset(path)`` reads it without this library.
         """
-        path = pathlib.Path(path)
-        with atomic_path(path) as temporary:
-            self.to_dataset().to_netcdf(temporary)
-        return path
+        return _netcdf.write(self.to_dataset(), path)
 
 
 def load(path: str | os.PathLike[str]) -> SphereDatabase:
@@ -496,44 +410,10 @@ def load(path: str | os.PathLike[str]) -> SphereDatabase:
     readable netCDF sphere database, has another schema version, or its content does not match
     its recorded checksum (the file is corrupt).
     """
-    path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"sphere database {str(path)!r} does not exist or is not a file")
-    try:
-        with xr.open_dataset(path) as opened:
-            dataset = opened.load()
-    except (OSError, ValueError) as error:
-        raise ValueError(f"{path}: not a readable netCDF file, so not a sphere database ({error})") from error
-    _check_schema(dataset, str(path))
-    # Verified on the file's own values, before any conversion to this process's JAX dtype.
-    actual = _content_checksum(
-        {name: dataset[name].values for name in FIELDS if name in dataset.variables},
-        {name: dataset.attrs.get(name, "") for name in METADATA},
-    )
-    if actual != dataset.attrs.get("checksum"):
-        raise ValueError(
-            f"{path}: the file is corrupt: its contents hash to {actual[:16]}..., not to the checksum it "
-            f"records ({str(dataset.attrs.get('checksum'))[:16]}...)"
-        )
-    return SphereDatabase.from_dataset(dataset)
+    return SphereDatabase.from_dataset(_netcdf.read(path))
 
 
 # --- helpers -------------------------------------------------------------------------------
-
-
-def _content_checksum(arrays: Mapping[str, object], metadata: Mapping[str, object]) -> str:
-    return content_checksum(arrays.items(), ((name, str(value)) for name, value in metadata.items()))
-
-
-def _check_schema(dataset: xr.Dataset, where: str) -> None:
-    version = dataset.attrs.get("schema_version")
-    if version is None:
-        raise ValueError(f"{where} is not a qsam_jax sphere database (it has no schema_version attribute)")
-    if not 1 <= int(version) <= SCHEMA_VERSION:
-        raise ValueError(
-            f"{where} has sphere database schema_version {int(version)}; this qsam_jax reads versions 1 to "
-            f"{SCHEMA_VERSION} (a newer qsam_jax wrote it)"
-        )
 
 
 def _span(axis) -> str:

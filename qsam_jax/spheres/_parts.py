@@ -31,7 +31,7 @@ import numpy as np
 
 from .._io import atomic_path
 from ._checksum import content_checksum
-from ._database import GRID_AXES
+from ._schema import GRID_AXES
 
 try:
     import fcntl
