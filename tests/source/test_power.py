@@ -8,6 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+import qsam_jax as qs
 from qsam_jax.source import average_power_db, cell_area_weights
 
 PSI = np.deg2rad(np.arange(0.0, 360.0, 30.0))  # 12 azimuths
@@ -88,3 +89,13 @@ def test_bad_sphere_coordinates_are_refused_by_name(psi, theta, match):
 def test_levels_that_do_not_fit_the_coordinates_are_refused():
     with pytest.raises(ValueError, match="spl_db"):
         average_power_db(np.zeros((PSI.size, THETA.size + 1, 2)), PSI, THETA)
+
+
+def test_every_sphere_grid_passes_the_grid_check_unchanged():
+    for resolution_deg in (5.0, 10.0, 15.0):
+        psi, theta = qs.source.sphere_grid(resolution_deg)
+        checked = qs.source.check_sphere_grid(psi, theta)
+        np.testing.assert_array_equal(checked[0], psi)
+        np.testing.assert_array_equal(checked[1], theta)
+    with pytest.raises(ValueError, match="psi must be uniform"):
+        qs.source.check_sphere_grid(np.deg2rad([0.0, 10.0, 30.0]), THETA)
