@@ -5,8 +5,10 @@ resumable and returns a finished database unchanged, so the cache needs no bookk
 own. The file name carries a hash of everything that made it (aircraft data, grid, source
 model settings, and the code of the packages that compute spheres), so a changed model never
 reads a stale file. The spheres are always computed
-in float32 (tests/source show float32 within 0.1 dB of float64 where levels matter), so the
-float64 test suite and the float32 command line share one file.
+in float32, so the float64 test suite and the float32 command line share one file:
+tests/source/test_sphere.py asserts the source model's float32 band levels within 0.1 dB of
+float64 within 30 dB of a sphere's maximum, and within 0.05 dB within 60 dB
+(`test_float32_keeps_the_kilohertz_bands_at_25_radii`).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import jax
 import numpy as np
 
 from .. import __version__, aircraft, units
+from .._cache import cache_dir
 from ._build import build
 from ._database import SphereDatabase, load
 
@@ -54,15 +57,6 @@ SMALL_MODEL = {
     "samples_per_revolution": 2048,
     "band_max_hz": 2500.0,
 }
-
-
-def cache_dir() -> pathlib.Path:
-    """Where cached databases live: ``$QSAM_JAX_CACHE``, else ``$XDG_CACHE_HOME/qsam_jax``, else
-    ``~/.cache/qsam_jax``."""
-    if "QSAM_JAX_CACHE" in os.environ:
-        return pathlib.Path(os.environ["QSAM_JAX_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache"
-    return pathlib.Path(base) / "qsam_jax"
 
 
 # The packages whose code decides a sphere's values: any edit to them names a new cache file.
