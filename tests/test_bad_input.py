@@ -232,11 +232,16 @@ def test_observers_refuse_non_finite_positions():
 # --- spheres ----------------------------------------------------------------------------------------
 
 def test_sphere_build_refuses_a_bad_grid_before_any_sphere(ah1, tmp_path):
+    grids = st.one_of(  # a bad value at either end of a two-point axis (a valid one is never drawn)
+        st.tuples(st.just("mu"), bad(negative(), st.floats(min_value=1.0, max_value=1e300)).map(lambda v: [0.0, v])),
+        st.tuples(st.just("alpha_tpp"), bad(outside(-math.pi / 2, 0.1, open_interval=True)).map(lambda v: [v, 0.1])),
+    )
+
     @BOUNDED
-    @given(value=bad(negative(), st.floats(min_value=1.0, max_value=1e6)), axis=st.sampled_from(["mu", "alpha_tpp"]))
-    def check(value, axis):
-        grid = {"mu": [0.1, 0.2], "alpha_tpp": [0.0, 0.1]}
-        grid[axis] = [grid[axis][0], value] if axis == "mu" else [value, grid[axis][1] + 10.0]
+    @given(axis_values=grids)
+    def check(axis_values):
+        axis, values = axis_values
+        grid = {"mu": [0.1, 0.2], "alpha_tpp": [0.0, 0.1]} | {axis: values}
         assert_refused(lambda: qs.spheres.build(ah1, path=tmp_path / "db.nc", progress=False, **grid), axis)
         assert not (tmp_path / "db.nc.parts").exists()
 
@@ -246,9 +251,15 @@ def test_sphere_build_refuses_a_bad_grid_before_any_sphere(ah1, tmp_path):
 def test_database_selection_refuses_states_off_its_grid(small_case):
     db = small_case[0]
 
+    states = st.one_of(  # the grid: mu 0.1-0.3, alpha_TPP -0.5..0.5 rad
+        st.tuples(st.just("mu"), bad(outside(0.1, 0.3))),
+        st.tuples(st.just("alpha_tpp"), bad(outside(-0.5, 0.5))),
+    )
+
     @BOUNDED
-    @given(value=bad(outside(0.1, 0.3)), axis=st.sampled_from(["mu", "alpha_tpp"]))
-    def check(value, axis):
+    @given(axis_value=states)
+    def check(axis_value):
+        axis, value = axis_value
         state = {"mu": 0.2, "alpha_tpp": 0.0} | {axis: value}
         assert_refused(lambda: db.select(**state), axis)
 

@@ -39,6 +39,7 @@ from jaxtyping import ArrayLike, Float
 from tqdm.auto import tqdm
 
 from .. import __version__, source
+from .._validation import check_number
 from ..aircraft import Rotorcraft
 from . import _checks, _parts
 from ._database import SphereDatabase, aircraft_metadata, load, model_to_json
@@ -327,7 +328,10 @@ def build(
     the saved spheres are).
     """
     path = pathlib.Path(path)
-    axes = {"mu": np.asarray(mu, dtype=np.float64), "alpha_tpp": np.asarray(alpha_tpp, dtype=np.float64)}
+    axes = {
+        "mu": np.asarray(check_number("mu", mu), dtype=np.float64),
+        "alpha_tpp": np.asarray(check_number("alpha_tpp", alpha_tpp, "rad"), dtype=np.float64),
+    }
     _checks.advance_ratio(axes["mu"])
     _checks.tip_path_plane_angle(axes["alpha_tpp"])
     for name, values in (("thrust_coefficient", thrust_coefficient), ("hover_tip_mach", hover_tip_mach)):

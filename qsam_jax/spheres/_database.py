@@ -18,7 +18,7 @@ import xarray as xr
 from jaxtyping import Array, ArrayLike, Bool, Float
 
 from .. import performance, source, units
-from .._validation import _describe, check_choice, check_finite, check_range, is_concrete, refuse_if
+from .._validation import _describe, check_choice, check_finite, check_number, check_range, is_concrete, refuse_if
 from ..aircraft import Rotorcraft
 from . import _checks, _netcdf, _select
 from ._schema import FIELDS, METADATA, OPTIONAL_AXES, SYMBOLS, schema_version_of
@@ -227,9 +227,10 @@ class SphereDatabase(eqx.Module):
         dtype = self.spl_db.dtype
         given = {"thrust_coefficient": thrust_coefficient, "hover_tip_mach": hover_tip_mach}
         axes, off_grid = self._rotor_queries(given, dtype, clamp=clamp, needed="select")
-        mu = _select.in_grid("mu", jnp.asarray(mu, dtype), self.mu, clamp=clamp)
+        mu = _select.in_grid("mu", jnp.asarray(check_number("mu", mu), dtype), self.mu, clamp=clamp)
         alpha_tpp = _select.in_grid(
-            "alpha_tpp", jnp.asarray(alpha_tpp, dtype), self.alpha_tpp, clamp=clamp, units="rad"
+            "alpha_tpp", jnp.asarray(check_number("alpha_tpp", alpha_tpp, "rad"), dtype), self.alpha_tpp, clamp=clamp,
+            units="rad",
         )
         k_d = self.drag_coefficient
         if method == "gamma-effective":
@@ -270,7 +271,7 @@ class SphereDatabase(eqx.Module):
                         f"{name}: this sphere database has a {SYMBOLS[name]} axis ({_span(held)}), so {needed} "
                         f"needs {name}=; or take the database's slice at one {SYMBOLS[name]} with db.at({name}=...)"
                     )
-                axes.append((held, _select.in_grid(name, jnp.asarray(value, dtype), held, clamp=clamp)))
+                axes.append((held, _select.in_grid(name, jnp.asarray(check_number(name, value), dtype), held, clamp=clamp)))
             elif value is not None:
                 value = jnp.asarray(value, dtype)
                 if is_concrete(held) and np.isnan(held):
