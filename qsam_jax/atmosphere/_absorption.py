@@ -23,8 +23,10 @@ REFERENCE_PRESSURE_KPA = units.STANDARD_PRESSURE_KPA  # p_r, one standard atmosp
 # computes its Table 1; beyond them the formula is an extrapolation we refuse to make silently.
 TEMPERATURE_RANGE_C = (-20.0, 50.0)
 
-# 20 / ln(10) = 8.68589...: nepers to decibels. Eq (5) writes it as 8.686; we keep the
-# standard's constant (the difference, 1e-5 relative, is far below the table's rounding).
+# 20 / ln(10) = 8.68589...: nepers of amplitude (alpha is a pressure-amplitude attenuation) to
+# decibels, twice `units.DB_PER_NEPER_ENERGY` -- another quantity than that one. Eq (5) writes it
+# as 8.686; we keep the standard's constant (the difference, 1e-5 relative, is far below the
+# table's rounding).
 _DB_PER_NEPER = 8.686
 
 

@@ -1,4 +1,10 @@
-"""Frequency weightings A and C of IEC 61672-1:2013 (Annex E closed forms)."""
+"""Frequency weightings A and C of IEC 61672-1:2013 (Annex E closed forms).
+
+The A-weighting is written two ways from the same poles: in dB as a sum of logarithms
+(`a_weighting_db`), and as an energy factor 10^(A/10), a product of ratios of order one with its
+slope (`a_weighting_energy`), which the ground mapping evaluates at Doppler-shifted frequencies
+inside its ray loop and differentiates there.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +14,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, ArrayLike, Float
 
+from .. import units
 from .._validation import check_range
 from .._arrays import as_float_arrays
 
@@ -37,7 +44,12 @@ F1_HZ, F2_HZ, F3_HZ, F4_HZ = _pole_frequencies_hz()  # 20.598997, 107.65265, 737
 A1000_DB = -2.000
 C1000_DB = -0.062
 
-_DB_PER_LN_AMPLITUDE = 20.0 / math.log(10.0)  # 20 lg(x) = (20 / ln 10) ln(x)
+# The A-weighting's normalisation as an energy factor, 10^(-A1000/10): eq E.6's product of ratios
+# times it is 1 at 1 kHz.
+A_WEIGHTING_NORMALISATION = math.exp(-A1000_DB / units.DB_PER_NEPER_ENERGY)
+
+# 20 lg(x) = (20 / ln 10) ln(x) for an amplitude ratio x: twice the energy's 10 / ln 10.
+_DB_PER_LN_AMPLITUDE = 2.0 * units.DB_PER_NEPER_ENERGY
 
 
 def _checked_frequency(freq_hz):
@@ -94,3 +106,34 @@ def c_weighting_db(freq_hz: ArrayLike) -> Float[Array, "*shape"]:
     **Returns:** the weighting in dB, same shape.
     """
     return _c_weighting_db(_checked_frequency(freq_hz))
+
+
+def a_weighting_energy(
+    freq_sq_hz2: Float[Array, "*shape"],
+) -> tuple[Float[Array, "*shape"], Float[Array, "*shape"]]:
+    """The A-weighting as an energy factor, 10^(A(f)/10), and its logarithmic slope in f^2.
+
+    Eq E.6 squared, as a product of ratios of order one,
+
+        W = (f^2/(f^2+f1^2))^2 (f^2/(f^2+f2^2)) (f^2/(f^2+f3^2)) (f4^2/(f^2+f4^2))^2 10^(-A1000/10),
+
+    with no logarithm or exponential: it stays in range in float32 and is cheap to evaluate and
+    differentiate inside a loop over rays (at Doppler-shifted frequencies, which no table holds).
+    For the ratios r1, r2, r3 and r4 above, the slope is
+
+        d ln W / d ln(f^2) = 2 (1 - r1) + (1 - r2) + (1 - r3) - 2 (1 - r4),
+
+    so dW/d(f^2) = W slope / f^2, and for f = f_b s, dW/ds = W (2 / s) slope.
+
+    A pure closed form for traced inner loops: it does not check its argument (f^2 > 0; at 0
+    it is 0). `a_weighting_db` is the same weighting in dB, checked.
+
+    **Arguments:** `freq_sq_hz2`, the squared frequency f^2 (Hz^2), any shape and float dtype.
+
+    **Returns:** (W, d ln W / d ln(f^2)), each shaped as `freq_sq_hz2`.
+    """
+    f2 = freq_sq_hz2
+    r1, r2, r3 = f2 / (f2 + F1_HZ**2), f2 / (f2 + F2_HZ**2), f2 / (f2 + F3_HZ**2)
+    r4 = F4_HZ**2 / (f2 + F4_HZ**2)
+    value = (r1 * r1) * r2 * r3 * (r4 * r4) * A_WEIGHTING_NORMALISATION
+    return value, 2.0 - 2.0 * r1 - r2 - r3 + 2.0 * r4

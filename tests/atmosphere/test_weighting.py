@@ -12,7 +12,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from qsam_jax.atmosphere import a_weighting_db, c_weighting_db
+from qsam_jax.atmosphere import A1000_DB, A_WEIGHTING_NORMALISATION, a_weighting_db, a_weighting_energy, c_weighting_db
 from qsam_jax.atmosphere import _weighting
 
 # nominal Hz: (A dB, C dB), IEC 61672-1:2013 Table 3; x runs from -20 (10 Hz) to 13 (20 kHz).
@@ -94,3 +94,32 @@ def test_non_positive_frequency_is_refused(freq_hz):
 def test_non_positive_frequency_is_refused_inside_jit():
     with pytest.raises(eqx.EquinoxRuntimeError, match="freq_hz"):
         eqx.filter_jit(a_weighting_db)(jnp.asarray([1000.0, 0.0]))
+
+
+def test_the_energy_factor_is_ten_to_the_a_weighting_over_ten():
+    """`a_weighting_energy` (eq E.6 as a product of ratios) is 10^(A/10) of the dB form, 1 at 1 kHz."""
+    freq_hz = np.geomspace(1.0, 1.0e5, 301)
+    value, _ = a_weighting_energy(jnp.asarray(freq_hz**2))
+    np.testing.assert_allclose(10.0 * np.log10(np.asarray(value)), a_weighting_db(freq_hz), rtol=0, atol=1e-11)
+    assert A_WEIGHTING_NORMALISATION == pytest.approx(10.0 ** (-A1000_DB / 10.0), rel=1e-15)
+    assert float(a_weighting_energy(jnp.asarray(1.0e6))[0]) == pytest.approx(1.0, abs=2.5e-4)  # A(1 kHz) = 0 to 0.001 dB
+
+
+def test_the_energy_factors_log_slope_is_the_central_difference():
+    """d ln W / d ln f^2, float64, against a central difference of ln W in ln f^2."""
+    from tests.helpers import central_difference
+
+    for freq_hz in (12.0, 95.0, 700.0, 2500.0, 11000.0, 40000.0):
+        log_f2 = np.log(freq_hz**2)
+        _, slope = a_weighting_energy(jnp.asarray(freq_hz**2))
+        fd = central_difference(lambda x: np.log(a_weighting_energy(jnp.exp(jnp.asarray(x)))[0]), log_f2, step=1e-6)
+        assert float(slope) == pytest.approx(float(fd), rel=1e-7, abs=1e-9)
+
+
+def test_the_energy_factor_stays_in_range_in_float32():
+    freq_hz = np.geomspace(1.0, 1.0e5, 301)
+    value32, slope32 = a_weighting_energy(jnp.asarray(freq_hz**2, jnp.float32))
+    value64, slope64 = a_weighting_energy(jnp.asarray(freq_hz**2))
+    assert value32.dtype == jnp.float32 and np.all(np.isfinite(value32)) and np.all(np.asarray(value32) > 0)
+    np.testing.assert_allclose(value32, value64, rtol=1e-5)
+    np.testing.assert_allclose(slope32, slope64, rtol=1e-5, atol=1e-5)
