@@ -25,8 +25,8 @@ from jax import lax
 from jaxtyping import Array, ArrayLike, Float
 
 from .._validation import check_finite, check_range
-from .._arrays import as_float_arrays
-from ._arrays import dot, split_evenly
+from .._arrays import as_float_arrays, split_evenly
+from ._arrays import dot
 
 # Segments summed per loop step: the CPU notes found short reductions (<= 32, a multiple of 8)
 # keep XLA's fusion with the work feeding them; 24 and 32 were fastest here.

@@ -59,9 +59,9 @@ from jax import lax
 from jaxtyping import Array, ArrayLike, Float
 
 from .. import units
-from .._arrays import as_float_arrays
+from .._arrays import as_float_arrays, split_evenly
 from .._validation import check_finite, check_range, is_concrete
-from ._arrays import dot, split_evenly
+from ._arrays import dot
 
 PA_PER_PSF = 1.0 / (units.LB_PER_N * units.M_PER_FT**2)
 """Pascals per lb/ft^2 (47.880258...)."""
