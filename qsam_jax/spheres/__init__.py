@@ -32,6 +32,7 @@ little-endian bytes and the metadata (`qsam_jax.spheres._checksum`), checked by 
 from ._build import BuildStatus, PrecisionMismatchError, build, build_status, default_sphere_fn
 from ._parts import BuildLockedError
 from ._database import GRID_AXES, SCHEMA_VERSION, SphereDatabase, load
+from ._energy_table import EnergyTable
 from ._power import average_power_db, cell_area_weights
 from ._select import METHODS
 from ._small import SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small_database, small_database_path
@@ -45,6 +46,7 @@ __all__ = [
     "SCHEMA_VERSION",
     "BuildLockedError",
     "BuildStatus",
+    "EnergyTable",
     "PrecisionMismatchError",
     "SphereDatabase",
     "average_power_db",
