@@ -8,7 +8,9 @@
 // 512-bit vectors of them, then a half vector, then one at a time), reading the four corners of
 // the sphere and of its two state derivatives, the gains W_b(s) e_b with
 // e_b = exp(-C_b rho / (10 / ln 10)) and, with the Doppler shift, the A-weighting's closed form
-// and its slope in s (`_ray.Weighting`), and summing the value and the six partials at once.
+// and its slope in s (`qsam_jax.atmosphere.a_weighting_energy`, as `_ray.Weighting` uses it; this
+// copy is pinned to that one by tests/ground/test_fast_ray_weighting.py), and summing the value
+// and the six partials at once.
 // The XLA path's floating-point operations in its order, except: the sums over bands run in
 // another order (lanes, then across lanes), and exp is this file's (Cody-Waite reduction and a
 // Taylor polynomial, within an ulp, vectorisable; XLA's exp is its own polynomial).

@@ -32,9 +32,9 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from .. import _native
-from ..atmosphere import _weighting
-from ._ray import _A1000_FACTOR, _DB, BandSumPartials, Weighting, pairs, received_band_sum_partials
+from .. import _native, atmosphere
+from ..units import DB_PER_NEPER_ENERGY
+from ._ray import BandSumPartials, Weighting, pairs, received_band_sum_partials
 
 PARTIALS_KERNEL = _native.NativeKernel(
     pathlib.Path(__file__).with_name("_band_sum_kernel.cc"),
@@ -46,9 +46,10 @@ _N_PARTIALS = 7  # value, d_rho, d_doppler, d_psi, d_theta, d_mu, d_alpha: the k
 
 
 def _constants(n_psi: int, psi0, dtype):
-    """The kernel's constants, each as the XLA path computes it (Python floats cast to `dtype`)."""
-    values = (n_psi / (2.0 * math.pi), _DB, -1.0 / _DB, _weighting.F1_HZ**2, _weighting.F2_HZ**2,
-              _weighting.F3_HZ**2, _weighting.F4_HZ**2, _A1000_FACTOR)
+    """The kernel's constants, each as the XLA path computes it (Python floats cast to `dtype`): the
+    A-weighting's are `atmosphere.a_weighting_energy`'s, whose closed form the kernel repeats."""
+    values = (n_psi / (2.0 * math.pi), DB_PER_NEPER_ENERGY, -1.0 / DB_PER_NEPER_ENERGY, atmosphere.F1_HZ**2,
+              atmosphere.F2_HZ**2, atmosphere.F3_HZ**2, atmosphere.F4_HZ**2, atmosphere.A_WEIGHTING_NORMALISATION)
     return jnp.concatenate([jnp.reshape(psi0, (1,)).astype(dtype), jnp.asarray(values, dtype)])
 
 
@@ -102,7 +103,8 @@ def band_sum_partials(
     arrays = (energy, d_energy_d_state, psi0, theta_grid, psi, theta, rho, doppler, absorption_db_per_ft,
               weighting.factor, weighting.band_hz_sq)
     if not _uses_kernel(arrays):
-        at = pairs(received_band_sum_partials, "eessppppss")
+        at = pairs(received_band_sum_partials, element=("energy", "d_energy_d_state"),
+                   pair=("psi", "theta", "rho", "doppler"))
         return _by_batch(lambda *rays: at(*args[:4], *rays, *args[-2:]), (psi, theta, rho, doppler))
     value, d_rho, d_doppler, d_psi, d_theta, d_mu, d_alpha = _kernel(*args)
     return BandSumPartials(value=value, d_rho=d_rho, d_doppler=d_doppler, d_psi=d_psi, d_theta=d_theta,

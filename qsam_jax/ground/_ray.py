@@ -14,28 +14,28 @@ multiplies one scalar per input and per ray instead of reducing band vectors onc
 
 from __future__ import annotations
 
+import inspect
 import math
+from collections.abc import Callable, Sequence
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ..atmosphere import _weighting, a_weighting_db
+from ..atmosphere import a_weighting_db, a_weighting_energy
+from ..units import DB_PER_NEPER_ENERGY, db_to_energy
 from ._sphere_lookup import _bilinear, _cell, sphere_energy
-
-_DB = 10.0 / math.log(10.0)  # 10 log10(x) = _DB ln(x)
-_A1000_FACTOR = 10.0 ** (-_weighting.A1000_DB / 10.0)  # the A-weighting's normalisation, as energy
 
 
 class Weighting(eqx.Module):
     """A band weighting as a factor on energy, 10^(W_b/10), as a function of the Doppler factor s.
 
     Without a shift (`shifted` False) it is the constant `factor` per band. With one it is the
-    A-weighting's closed form (IEC 61672-1 eq E.6) at f_b s, squared into a product of ratios
-    of order one, (f^2/(f^2+f1^2))^2 (f^2/(f^2+f2^2)) (f^2/(f^2+f3^2)) (f4^2/(f^2+f4^2))^2 10^(-A1000/10),
-    which has no logarithm or exponential, stays in range in float32, and differentiates in s
-    without any table to gather from (a tabulated weighting made most of the gradient's cost).
+    A-weighting's closed form at f_b s as an energy factor (`atmosphere.a_weighting_energy`,
+    IEC 61672-1 eq E.6), a product of ratios with no logarithm or exponential, which stays in
+    range in float32 and differentiates in s without any table to gather from (a tabulated
+    weighting made most of the gradient's cost).
     """
 
     factor: Float[Array, " n_band"]
@@ -48,16 +48,12 @@ class Weighting(eqx.Module):
     def value_and_slope(self, doppler: Float[Array, ""]):
         """(10^(W_b/10), its derivative in s), the derivative `None` without a shift.
 
-        d ln W / ds = (2 / s) (2 (1 - r1) + (1 - r2) + (1 - r3) - 2 (1 - r4)) for the ratios r_k
-        above, since d ln(f^2) / ds = 2 / s.
+        d W / ds = W (2 / s) d ln W / d ln(f^2), since d ln(f^2) / ds = 2 / s.
         """
         if not self.shifted:
             return self.factor, None
-        f2 = self.band_hz_sq * doppler**2
-        r1, r2, r3 = f2 / (f2 + _weighting.F1_HZ**2), f2 / (f2 + _weighting.F2_HZ**2), f2 / (f2 + _weighting.F3_HZ**2)
-        r4 = _weighting.F4_HZ**2 / (f2 + _weighting.F4_HZ**2)
-        value = (r1 * r1) * r2 * r3 * (r4 * r4) * _A1000_FACTOR
-        return value, value * ((2.0 / doppler) * (2.0 - 2.0 * r1 - r2 - r3 + 2.0 * r4))
+        value, log_slope = a_weighting_energy(self.band_hz_sq * doppler**2)
+        return value, value * ((2.0 / doppler) * log_slope)
 
 
 def band_weighting(weighting: str, band_hz, doppler: bool, dtype) -> Weighting:
@@ -65,15 +61,58 @@ def band_weighting(weighting: str, band_hz, doppler: bool, dtype) -> Weighting:
     band_hz = jnp.asarray(band_hz, dtype)
     if weighting == "Z":
         return Weighting(jnp.ones_like(band_hz), band_hz**2, False)
-    return Weighting(jnp.exp(a_weighting_db(band_hz).astype(dtype) / _DB), band_hz**2, doppler)
+    return Weighting(db_to_energy(a_weighting_db(band_hz).astype(dtype)), band_hz**2, doppler)
 
 
-def pairs(fn, kinds: str):
-    """`fn` over (observers, elements): `kinds` has a letter per argument, "o" for one that
-    varies with the observer, "e" with the element, "p" with both (observer, element), "s"
-    for one shared by all."""
-    inner = tuple(0 if k in "ep" else None for k in kinds)
-    outer = tuple(0 if k in "op" else None for k in kinds)
+# The roles of an argument of a function mapped over (observer, element) pairs, by `pairs`.
+OBSERVER = "o"  # one per observer: leading axis n_obs
+ELEMENT = "e"  # one per element: leading axis n_elem
+PAIR = "p"  # one per (observer, element) pair: leading axes (n_obs, n_elem)
+SHARED = "s"  # the same for every pair: not mapped over
+
+
+def pairs(
+    fn: Callable,
+    roles: Sequence[str] | None = None,
+    *,
+    observer: Sequence[str] = (),
+    element: Sequence[str] = (),
+    pair: Sequence[str] = (),
+) -> Callable:
+    """`fn` of one (observer, element) pair mapped over every pair: vmapped over the elements
+    inside, over the observers outside, so that its results lead with (n_obs, n_elem).
+
+    Name the positional parameters of `fn` that vary with the observer (`observer`), with the
+    element (`element`) or with both (`pair`); every other one is shared by all pairs. For
+    example, with `ray_geometry(observer, centre, axes, path)`,
+
+        at = pairs(ray_geometry, observer=("observer",), element=("centre", "axes"))
+        geometry = at(points, centres, axes, path)  # points (n_obs, 3), centres (n_elem, 3): leaves (n_obs, n_elem, ...)
+
+    `roles` says the same in one letter per positional parameter, `OBSERVER` ("o"), `ELEMENT`
+    ("e"), `PAIR` ("p") or `SHARED` ("s"): `pairs(ray_geometry, "oees")` is the call above.
+
+    **Raises:** `ValueError` for a name that is not a positional parameter of `fn`, or a
+    `roles` of another length or with another letter.
+    """
+    label = getattr(fn, "__name__", type(fn).__name__)
+    names = [
+        p.name for p in inspect.signature(fn).parameters.values()
+        if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)
+    ]
+    if roles is None:
+        named = {**{n: OBSERVER for n in observer}, **{n: ELEMENT for n in element}, **{n: PAIR for n in pair}}
+        unknown = sorted(set(named) - set(names))
+        if unknown:
+            raise ValueError(f"pairs: {unknown} are not positional parameters of {label}{tuple(names)}")
+        roles = [named.get(n, SHARED) for n in names]
+    elif len(roles) != len(names) or not set(roles) <= {OBSERVER, ELEMENT, PAIR, SHARED}:
+        raise ValueError(
+            f"pairs: roles = {roles!r} must have one of o, e, p, s for each of the {len(names)} positional "
+            f"parameters of {label}{tuple(names)}"
+        )
+    inner = tuple(0 if r in (ELEMENT, PAIR) else None for r in roles)
+    outer = tuple(0 if r in (OBSERVER, PAIR) else None for r in roles)
     return jax.vmap(jax.vmap(fn, in_axes=inner), in_axes=outer)
 
 
@@ -91,7 +130,7 @@ def received_band_sum(
     """S = sum_b W_b(s) 10^(-C_b rho / 10) E_b(psi, theta): the band energies of a sphere read by
     `sphere_energy` at (psi, theta), absorbed over `rho` ft (eq C.7, C_b = `absorption_db_per_ft`)
     and weighted at the Doppler factor s = `doppler` (section 5.3.1), summed."""
-    gains = weighting(doppler) * jnp.exp(absorption_db_per_ft * (-rho / _DB))
+    gains = weighting(doppler) * jnp.exp(absorption_db_per_ft * (-rho / DB_PER_NEPER_ENERGY))
     return jnp.sum(sphere_energy(energy, psi0, theta_grid, psi, theta) * gains)
 
 
@@ -139,7 +178,7 @@ def received_band_sum_partials(
     """
     i0, i1, j0, w_psi, w_theta, dw_theta = _cell(energy.shape[0], psi0, theta_grid, psi, theta)
     bands, (c00, c01, c10, c11) = _bilinear(energy, i0, i1, j0, w_psi, w_theta)
-    decay = jnp.exp(absorption_db_per_ft * (-rho / _DB))
+    decay = jnp.exp(absorption_db_per_ft * (-rho / DB_PER_NEPER_ENERGY))
     factor, slope_s = weighting.value_and_slope(doppler)
     gains = factor * decay
     terms = bands * gains
@@ -152,7 +191,7 @@ def received_band_sum_partials(
     value, d_rho, d_psi, d_theta, d_mu, d_alpha, *d_doppler = _band_sums(*parts)
     return BandSumPartials(
         value=value,
-        d_rho=d_rho * (-1.0 / _DB),
+        d_rho=d_rho * (-1.0 / DB_PER_NEPER_ENERGY),
         d_doppler=d_doppler[0] if d_doppler else jnp.zeros_like(value),
         d_psi=d_psi * (energy.shape[0] / (2.0 * math.pi)),
         d_theta=d_theta * dw_theta,
