@@ -50,14 +50,6 @@ WEIGHTINGS = ("A", "Z")
 EXPOSURES = ("arrival-spread", "revolution")
 
 
-def _padded(tree, size: int):
-    return jax.tree.map(lambda a: jnp.concatenate([a, jnp.repeat(a[-1:], size - a.shape[0], axis=0)]), tree)
-
-
-def _split(tree, n_chunks: int):
-    return jax.tree.map(lambda a: a.reshape(n_chunks, -1, *a.shape[1:]), tree)
-
-
 @eqx.filter_jit
 def _map(
     db,
@@ -91,13 +83,11 @@ def _map(
     sources = eqx.tree_at(lambda s: (s.mu, s.alpha_tpp), sources, (mu, alpha))
     # Even chunks, padded with copies of the last element and observer (finite, so padding cannot
     # poison a sum or a gradient): padding elements carry no weight, padding observers are dropped.
-    element_chunk, observer_chunk = min(element_chunk, n_cp), min(observer_chunk, n_obs)
-    n_steps, n_batches = -(-n_cp // element_chunk), -(-n_obs // observer_chunk)
-    chunks = _split(_padded(sources, n_steps * element_chunk), n_steps)
+    chunks = jax.tree.map(lambda a: split_evenly(a, element_chunk), sources)
     n_steps, size = chunks.weight.shape
     real = (jnp.arange(n_steps * size) < n_cp).reshape(n_steps, size).astype(dtype)
     chunks = eqx.tree_at(lambda s: s.weight, chunks, chunks.weight * real)
-    batches = _split(_padded(points, n_batches * observer_chunk), n_batches)
+    batches = split_evenly(points, observer_chunk)
     histories = n_time is not None
     out = _exposure(histories, batches, chunks, table, path)
     sel = sound_exposure_level(out[0].reshape(-1)[:n_obs])
@@ -153,8 +143,9 @@ def map_noise(
     - `n_time`: points of the common time grid of the histories; `None` skips the histories
       (what an objective and its gradient want: no (n_obs, n_cp) array is then built).
     - `clamp`: let `db.select` clamp states outside its grid instead of refusing them.
-    - `observer_chunk`, `element_chunk`: tile sizes of the computation (memory and speed
-      only; the results do not depend on them beyond rounding).
+    - `observer_chunk`, `element_chunk`: the most observers and elements a tile of the
+      computation holds (the tiles are even, `split_evenly`; memory and speed only, the results
+      do not depend on them beyond rounding).
 
     **Returns:** a `GroundNoise`, in the trajectory's float dtype (a float32 trajectory maps
     in float32; the sphere data and observers are cast to it).
