@@ -56,7 +56,7 @@ class RayGeometry(eqx.Module):
 def ray_geometry(
     observer: Float[Array, "3"], centre: Float[Array, "3"], axes: Float[Array, "3 3"], path
 ) -> RayGeometry:
-    """The ray from the element's control point to the observer (its forward pass, `_mapping._received`)."""
+    """The ray from the element's control point to the observer (its forward pass, `_exposure._received`)."""
     wind = path.wind_mach
     ray = observer - centre
     rho, air, d_rho_d_ray = _bubble(ray, wind)
@@ -80,7 +80,7 @@ def ray_vjp(
     arrival_ct: Float[Array, ""],
 ) -> dict:
     """Cotangents of one ray's inputs given those of its exposure P Delta t, received energy P
-    and arrival time t_obs (the forward pass is `_mapping._received`): `ray_geometry`, the band
+    and arrival time t_obs (the forward pass is `_exposure._received`): `ray_geometry`, the band
     sum's partials (`received_band_sum_partials`) and `ray_cotangents`, which the mapping calls
     in turn over a batch of rays (the partials by a compiled kernel where it runs)."""
     geometry = ray_geometry(observer, centre, axes, path)

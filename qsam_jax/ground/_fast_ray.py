@@ -19,7 +19,7 @@ and float32 within its own float32 error. Compiled without -ffast-math, with -ff
 Build, cache and fallback: `qsam_jax._native` (the XLA path without a compiler, with
 ``QSAM_JAX_NO_NATIVE=1`` or on a non-CPU backend). The kernel has no derivative of its own: the
 backward pass only reads it, and differentiates the sphere data and band constants through the
-XLA `received_band_sum` (`_mapping._exposure_bwd`). Under `vmap` it runs once per batch element
+XLA `received_band_sum` (`_exposure._exposure_bwd`). Under `vmap` it runs once per batch element
 (``vmap_method="sequential"``).
 """
 

@@ -6,6 +6,8 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from ..units import db_to_energy, energy_to_db
+
 REFERENCE_DURATION_S = 1.0  # T_o of eq 5.5 and D.1
 
 
@@ -14,7 +16,7 @@ def sound_exposure_level(exposure: Float[Array, "*obs"]) -> Float[Array, "*obs"]
 
     `exposure` is sum_n 10^(SLA_n/10) Delta t_n in s (energy relative to (20 uPa)^2 times time).
     """
-    return 10.0 * jnp.log10(exposure / REFERENCE_DURATION_S)
+    return energy_to_db(exposure / REFERENCE_DURATION_S)
 
 
 def area_average_db(level_db: Float[Array, " n_obs"], area_weights: Float[Array, " n_obs"]) -> Float[Array, ""]:
@@ -25,5 +27,5 @@ def area_average_db(level_db: Float[Array, " n_obs"], area_weights: Float[Array,
     gradient).
     """
     top = jax.lax.stop_gradient(jnp.max(level_db))
-    mean = jnp.sum(area_weights * 10.0 ** ((level_db - top) / 10.0)) / jnp.sum(area_weights)
-    return top + 10.0 * jnp.log10(mean)
+    mean = jnp.sum(area_weights * db_to_energy(level_db - top)) / jnp.sum(area_weights)
+    return top + energy_to_db(mean)
