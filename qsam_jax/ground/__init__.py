@@ -25,9 +25,10 @@ from ._geometry import (
     tip_path_plane_tilt,
 )
 from ._histories import resample_cubic
-from ._mapping import EXPOSURES, WEIGHTINGS, GroundNoise, map_noise
+from ._mapping import EXPOSURES, WEIGHTINGS, map_noise
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import SEED_OBSERVERS, AbstractObservers, ObserverPlane, Observers, observers
+from ._result import GroundNoise
 from ._sphere_lookup import sphere_energy
 from ._studies import SWEEP_SPACING_FT, SelAvMap, sel_av_map
 
