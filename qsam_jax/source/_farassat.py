@@ -56,7 +56,8 @@ from jax import lax
 from jaxtyping import Array
 
 from .. import units
-from ._arrays import dot, split_evenly
+from .._arrays import split_evenly
+from ._arrays import dot
 
 PA_PER_PSF = 1.0 / (units.LB_PER_N * units.M_PER_FT**2)
 """Pascals per lb/ft^2 (47.880258...)."""

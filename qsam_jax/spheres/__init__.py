@@ -33,6 +33,7 @@ from ..source import average_power_db, cell_area_weights  # P_av is a sphere's: 
 from ._build import MAX_SPHERES, BuildStatus, PrecisionMismatchError, build, build_status, default_sphere_fn
 from ._parts import BuildLockedError
 from ._database import SphereDatabase, load
+from ._energy_table import EnergyTable
 from ._schema import GRID_AXES, SCHEMA_VERSION
 from ._select import METHODS
 from ._small import SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small_database, small_database_path
@@ -47,6 +48,7 @@ __all__ = [
     "SCHEMA_VERSION",
     "BuildLockedError",
     "BuildStatus",
+    "EnergyTable",
     "PrecisionMismatchError",
     "SphereDatabase",
     "average_power_db",
