@@ -9,7 +9,7 @@ import sys
 import jax
 
 from .. import __version__
-from . import _demo, _map, _pending, _spheres, _state, _trajectory
+from . import _demo, _map, _spheres, _state, _trajectory
 from . import _simulate
 
 # CPU-PERFORMANCE-NOTES.md: XLA's YNNPACK fusion made our all-pairs reductions 5-7x slower.
@@ -53,7 +53,6 @@ def build_parser() -> argparse.ArgumentParser:
     _spheres.add_parser(subparsers)
     _map.add_parser(subparsers)
     _simulate.add_parser(subparsers)
-    _pending.add_parsers(subparsers)
     return parser
 
 
@@ -66,8 +65,8 @@ def _fail(error: BaseException, status: int) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Run `qsam` with `argv` (default: the command line) and return the exit status.
 
-    0 on success; 2 for bad input (the reason goes to stderr on one line) or a command that is
-    not available yet; 1 when an output cannot be written. Called with `argv=None`, as the
+    0 on success; 2 for bad input (the reason goes to stderr on one line); 1 when an output cannot
+    be written. Called with `argv=None`, as the
     installed program is, it also configures this process's JAX (`configure_process`);
     in-process callers (tests, notebooks) keep their own configuration.
     """
@@ -75,16 +74,14 @@ def main(argv: list[str] | None = None) -> int:
         configure_process()
     parser = build_parser()
     try:
-        args, unrecognized = parser.parse_known_args(argv)
-        if unrecognized and not getattr(args, "takes_any_arguments", False):
-            parser.error(f"unrecognized arguments: {' '.join(unrecognized)}")
+        args = parser.parse_args(argv)
         return args.run(args)
     except SystemExit as done:  # --help and --version exit through argparse
         return int(done.code or 0)
     except UsageError as error:  # already "qsam <command>: error: ..."
         print(error, file=sys.stderr)
         return 2
-    except (ValueError, FileNotFoundError, _pending.NotAvailableError) as error:  # bad input, or not there yet
+    except (ValueError, FileNotFoundError) as error:  # bad input
         return _fail(error, 2)
     except OSError as error:  # an output that cannot be written
         return _fail(error, 1)

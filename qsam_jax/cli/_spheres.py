@@ -12,7 +12,7 @@ import numpy as np
 from .. import aircraft, spheres, units
 from ..spheres import PrecisionMismatchError
 from .._validation import check_range
-from . import _args, _pending
+from . import _args
 
 
 def add_parser(subparsers) -> None:
@@ -119,13 +119,7 @@ def run_build(args: argparse.Namespace) -> int:
             "--hover-tip-mach", values, 0.0, 1.0, lower_inclusive=False, upper_inclusive=False
         )
     ac = aircraft.load(args.aircraft)
-    try:
-        sphere_fn = spheres.default_sphere_fn()
-    except NotImplementedError as error:
-        raise _pending.NotAvailableError(
-            "'qsam spheres build' is not available yet in this version (it needs the BVI source model, "
-            "qsam_jax.source.radiation_sphere)"
-        ) from error
+    sphere_fn = spheres.default_sphere_fn()
     try:
         db = spheres.build(
             ac,

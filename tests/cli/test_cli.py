@@ -14,8 +14,7 @@ import qsam_jax as qs
 from qsam_jax import units
 from qsam_jax.cli import _files, _main, _spec, main
 
-COMMANDS = ("state", "trajectory", "demo", "spheres", "map", "optimize", "simulate")
-PENDING = ("optimize",)
+COMMANDS = ("state", "trajectory", "demo", "spheres", "map", "simulate")
 
 
 def _run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -173,7 +172,7 @@ def test_bad_toml_specs_are_refused_naming_the_key(capsys, tmp_path, text, names
     assert list(tmp_path.iterdir()) == [spec]
 
 
-# --- qsam demo and the pending commands ----------------------------------------------------------
+# --- qsam demo ----------------------------------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
@@ -241,13 +240,6 @@ def test_demo_deceleration_lowers_sel_below_the_decelerating_segment(demo):
     approaches = summary["ground_noise"]["approaches"]
     constant, decelerating = (approaches[name]["observers"]["B"]["sel_db"] for name in ("constant_speed", "decelerating"))
     assert decelerating < constant - 3.0
-
-
-@pytest.mark.parametrize("command", PENDING)
-def test_pending_commands_exit_2_saying_so(capsys, command):
-    code, out, err = _run(capsys, command, "anything", "--option", "value")
-    assert code == 2 and out == ""
-    assert err.count("\n") == 1 and "not available yet in this version" in err
 
 
 # --- process set-up and atomic files ---------------------------------------------------------------

@@ -18,14 +18,6 @@ def _run(capsys, *argv):
     return code, captured.out, captured.err
 
 
-def test_build_says_the_source_model_is_not_available_yet(capsys, monkeypatch, tmp_path):
-    monkeypatch.delattr(qs.source, "radiation_sphere", raising=False)
-    code, out, err = _run(capsys, "spheres", "build", "AH-1", *GRID, "--out", str(tmp_path / "db.nc"))
-    assert (code, out) == (2, "")
-    assert err.count("\n") == 1 and "not available yet in this version" in err and "source model" in err
-    assert list(tmp_path.iterdir()) == []
-
-
 @pytest.mark.parametrize(
     "options, names",
     [
