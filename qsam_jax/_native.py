@@ -19,14 +19,16 @@ the XLA paths would not make either; -fno-math-errno and -fno-trapping-math only
 and ceil vectorise), so that each performs its XLA path's floating-point operations, except
 where its module says otherwise (the order of a sum, an exp of its own).
 
-`xla_gradient` pairs a kernel with its XLA path for reverse mode: the forward pass is the kernel,
-the backward pass `jax.vjp` of the XLA path (which recomputes the forward pass), so gradients
-are exactly the XLA path's; forward mode (`jax.jvp`) is not available through it.
+`xla_gradient` pairs a kernel with its XLA path's derivatives: the value is the kernel's, forward
+mode (`jax.jvp`, `jax.jacfwd`) takes the XLA path's tangent, and reverse mode its transpose, which
+recomputes the XLA path's forward pass in the backward pass (the forward pass is the kernel
+alone), so derivatives of either mode are the XLA path's.
 """
 
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import os
 import pathlib
@@ -177,26 +179,32 @@ class NativeKernel:
 
 
 def xla_gradient(kernel: Callable, xla: Callable, nondiff_argnums: tuple[int, ...] = ()) -> Callable:
-    """`kernel` with the reverse mode of `xla` (same arguments, same results to rounding).
+    """`kernel` with the derivatives of `xla` (same arguments, same results to rounding), in
+    forward mode (`jax.jvp`, `jax.jacfwd`) and reverse mode (`jax.grad`, `jax.vjp`) alike.
 
-    The returned function is a `jax.custom_vjp`: its forward pass calls `kernel`, its backward
-    pass `jax.vjp` of `xla` at the same arguments (`nondiff_argnums`: static ones, passed to both).
+    The returned function is a `jax.custom_jvp`: its value is `kernel`'s; its tangent is that of
+    `xla` at the same arguments (`nondiff_argnums`: static ones, passed to both), computed under
+    `jax.checkpoint` inside a `jax.jit`. Reverse mode transposes that tangent, so the forward
+    pass runs the kernel alone (the XLA path's value, unused, is never computed) and the
+    backward pass recomputes the XLA path's forward pass and runs its transpose, as `jax.vjp` of
+    `xla` would: gradients are the XLA path's.
     """
-    nondiff_argnums = tuple(sorted(nondiff_argnums))  # `at` below fills the positions in order
-    function = jax.custom_vjp(kernel, nondiff_argnums=nondiff_argnums)
+    nondiff_argnums = tuple(sorted(nondiff_argnums))
+    function = jax.custom_jvp(kernel, nondiff_argnums=nondiff_argnums)
 
-    def forward(*args):
-        return kernel(*args), tuple(a for i, a in enumerate(args) if i not in nondiff_argnums)
+    def merged(static, values):
+        static_it, values_it = iter(static), iter(values)
+        return tuple(next(static_it) if i in nondiff_argnums else next(values_it)
+                     for i in range(len(static) + len(values)))
 
-    def backward(*args):
-        *static, differentiable, cotangent = args
+    @functools.partial(jax.jit, static_argnums=0)
+    def tangent(static, primals, tangents):
+        return jax.jvp(jax.checkpoint(lambda *values: xla(*merged(static, values))), primals, tangents)[1]
 
-        def at(*values):
-            static_it, values_it = iter(static), iter(values)
-            n = len(static) + len(values)
-            return xla(*(next(static_it) if i in nondiff_argnums else next(values_it) for i in range(n)))
+    @function.defjvp
+    def jvp(*args):
+        *static, primals, tangents = args
+        # The value through `function` itself, so that the tangent rule can be differentiated again.
+        return function(*merged(static, primals)), tangent(tuple(static), tuple(primals), tuple(tangents))
 
-        return jax.vjp(at, *differentiable)[1](cotangent)
-
-    function.defvjp(forward, backward)
     return function

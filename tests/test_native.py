@@ -3,7 +3,7 @@
 The Farassat kernel stands for every `NativeKernel`: its library is cached under a name that
 changes with whatever changes the binary, built atomically and readable like an installed
 library, reused rather than rebuilt, and built without OpenMP where the compiler lacks it.
-`xla_gradient` gives the XLA path's reverse mode exactly.
+`xla_gradient` gives the XLA path's derivatives, in reverse and in forward mode.
 """
 
 import pathlib
@@ -125,3 +125,23 @@ def test_xla_gradient_is_the_kernel_forward_and_the_xla_reverse_mode():
     np.testing.assert_allclose(power(x, 3), x**3, rtol=1e-15)
     np.testing.assert_allclose(jax.grad(lambda v: jnp.sum(power(v, 3)))(x), 3.0 * x**2, rtol=1e-15)
     np.testing.assert_allclose(jax.jit(jax.grad(lambda v: jnp.sum(power(v, 3))))(x), 3.0 * x**2, rtol=1e-15)
+
+
+def test_xla_gradient_differentiates_in_forward_mode_and_to_second_order():
+    """jax.jvp, jax.jacfwd and a Hessian (forward over reverse) through the non-differentiable
+    "kernel": the XLA function's derivatives, d x^3 = 3 x^2 dx, d^2 / dx^2 = 6 x."""
+    calls = []
+
+    def kernel(x, n):
+        calls.append(n)
+        return jax.pure_callback(lambda v: np.asarray(v) ** n, jax.ShapeDtypeStruct(x.shape, x.dtype), x)
+
+    power = _native.xla_gradient(kernel, lambda x, n: x**n, nondiff_argnums=(1,))
+    x, dx = jnp.linspace(0.5, 2.0, 5), jnp.linspace(1.0, -1.0, 5)
+    value, tangent = jax.jvp(lambda v: power(v, 3), (x,), (dx,))
+    np.testing.assert_allclose(value, x**3, rtol=1e-15)
+    np.testing.assert_allclose(tangent, 3.0 * x**2 * dx, rtol=1e-15)
+    assert calls, "the value is the kernel's"
+    np.testing.assert_allclose(jax.jit(jax.jacfwd(lambda v: power(v, 3)))(x), jnp.diag(3.0 * x**2), rtol=1e-15)
+    hessian = jax.jacfwd(jax.grad(lambda v: jnp.sum(power(v, 3))))(x)
+    np.testing.assert_allclose(hessian, jnp.diag(6.0 * x), rtol=1e-15)

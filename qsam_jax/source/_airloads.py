@@ -126,8 +126,8 @@ def blade_airloads(state: OperatingState, model: BVISourceModel = BVISourceModel
     On the CPU the Biot–Savart sum and its psi-derivative (the bulk of the work) run in a compiled
     kernel (`_fast_biot_savart`: the XLA path's numbers to rounding, its gradients exactly, the XLA
     path where no compiler is found or ``QSAM_JAX_NO_NATIVE=1``). Hence the jvp is taken in
-    three links (geometry, sum, lift) and the loads support reverse-mode but not nested
-    forward-mode differentiation (the kernel's `jax.custom_vjp`).
+    three links (geometry, sum, lift); the loads differentiate in either mode (the kernel's
+    derivatives are the XLA path's, `qsam_jax._native.xla_gradient`).
     """
     dtype = state.radius_ft.dtype
     radius_ratio, width = span_stations(model.span_stations, model.inboard_radius_ratio, dtype)

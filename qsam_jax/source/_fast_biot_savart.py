@@ -16,9 +16,9 @@ float32 within the XLA path's own float32 error. Built, cached and loaded by `qs
 (its docstring: the flags, the cache name, the atomic build, the one warning and the XLA
 fallback without a compiler or with ``QSAM_JAX_NO_NATIVE=1``, the XLA path on non-CPU backends).
 
-Gradients (`_native.xla_gradient` of the primal-and-tangent function): the backward pass is
-`jax.vjp` of the XLA path's jvp, so reverse mode through `blade_airloads` is exactly the XLA
-path's. It cannot itself be differentiated in forward mode (custom_vjp). Under `vmap` the
+Derivatives (`_native.xla_gradient` of the primal-and-tangent function): those of the XLA
+path's jvp, in reverse mode (the backward pass recomputes the XLA path) and in forward mode
+alike, so `blade_airloads` differentiates as the XLA path does. Under `vmap` the
 kernel takes the batch as a leading axis of every argument (``vmap_method="broadcast_all"``).
 """
 

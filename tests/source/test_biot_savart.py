@@ -334,6 +334,20 @@ def test_kernel_gradients_are_the_xla_paths():
         np.testing.assert_array_equal(a, b)  # the backward pass is the XLA path's own
 
 
+
+@needs_kernel
+def test_kernel_differentiates_in_forward_mode_as_the_xla_path():
+    """jax.jvp through the kernel (e.g. a tangent in the wake's geometry): the XLA path's tangent."""
+    primals, tangents = helical_jvp_arguments(jnp.float64)
+    rng = np.random.default_rng(6)
+    directions = jax.tree.map(lambda a: jnp.asarray(rng.normal(size=a.shape)), (primals, tangents))
+    ours = jax.jvp(_fast_biot_savart.summed_velocity_jvp, (primals, tangents), directions)
+    theirs = jax.jvp(_fast_biot_savart._xla_jvp, (primals, tangents), directions)
+    for a, b in zip(jax.tree.leaves(ours[1]), jax.tree.leaves(theirs[1])):
+        assert relative_error(a, b) < 1e-12  # the XLA path's tangent (compiled there: rounding)
+    for a, b in zip(ours[0], theirs[0]):  # the value the kernel's, to rounding (the order of the sum)
+        assert relative_error(a, b) < 1e-12
+
 def test_the_environment_variable_selects_the_xla_path(monkeypatch):
     monkeypatch.setenv("QSAM_JAX_NO_NATIVE", "1")
     assert not _fast_biot_savart.KERNEL.available()

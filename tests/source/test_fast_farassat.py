@@ -214,6 +214,26 @@ def test_gradients_are_the_xla_paths():
     assert float(jnp.max(jnp.abs(theirs[1]))) > 0.0
 
 
+
+@native
+def test_forward_mode_is_the_xla_paths():
+    """jax.jvp in the forces and the observers through the kernel: the XLA path's tangent."""
+    args, n_t = random_dipoles(6, n_obs=3, n_src=2, n_tau=120, n_t=128)
+    rng = np.random.default_rng(8)
+    directions = (jnp.asarray(rng.normal(size=args[0].shape)), jnp.asarray(rng.normal(size=args[7][3].shape)))
+
+    def tangent(fn):
+        def pressure(observers, force):
+            return fn(observers, *args[1:7], (*args[7][:3], force, args[7][4]), args[8], n_t=n_t)
+
+        return jax.jit(lambda o, f: jax.jvp(pressure, (o, f), directions))(args[0], args[7][3])
+
+    (ours, ours_dot), (theirs, theirs_dot) = tangent(_fast_farassat.pressure_at_observers), tangent(_pressure_at_observers)
+    for a, b in zip(ours_dot, theirs_dot):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-14 * float(jnp.max(jnp.abs(b))))
+    assert float(jnp.max(jnp.abs(theirs_dot[0]))) > 0.0
+    np.testing.assert_allclose(ours[0], theirs[0], rtol=1e-12, atol=1e-12 * float(jnp.max(jnp.abs(theirs[0]))))
+
 def test_the_environment_variable_selects_the_xla_path(monkeypatch):
     monkeypatch.setenv("QSAM_JAX_NO_NATIVE", "1")
     assert not _fast_farassat.KERNEL.available()
