@@ -118,6 +118,7 @@ def test_gradient_through_the_time_histories_and_observer_positions(ah1):
     np.testing.assert_allclose(exact, fd, rtol=1e-6)
 
 
+@pytest.mark.xla_path
 def test_sel_av_gradient_in_the_atmosphere(ah1):
     """d SEL_av / d (temperature, humidity) through the absorption coefficients (eq C.7), the
     band constants of the hand-written derivative, against central differences."""

@@ -81,6 +81,7 @@ def distances(traj, obs=FAR):
 # --- closed forms without wind ---------------------------------------------------------------------
 
 
+@pytest.mark.xla_path
 @pytest.mark.parametrize("exposure", ground.EXPOSURES)
 def test_level_flyover_sel_is_the_closed_form(uniform, flyover, exposure):
     """int r0^2 / (d^2 + V^2 t^2) dt = pi r0^2 / (V d) for an omnidirectional sphere (eq 5.5)."""

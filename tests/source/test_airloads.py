@@ -83,6 +83,7 @@ def test_hover_with_an_axisymmetric_wake_loads_every_azimuth_alike():
     np.testing.assert_allclose(loads.lift_rate_lb_s, 0.0, atol=1e-9 * scale)
 
 
+@pytest.mark.xla_path
 def test_lift_rate_is_the_time_derivative_of_the_lift():
     # With the wake well below the disk the loads are smooth, so a centred difference of the
     # sampled lift (error ~ dpsi^2 / 6 of the third derivative) checks the exact jvp. Uniform

@@ -141,6 +141,7 @@ def test_hover_with_an_axisymmetric_wake_radiates_the_same_at_every_azimuth():
     assert np.max(spread[keep.all(axis=0)]) < 0.01
 
 
+@pytest.mark.xla_path
 def test_ah1_average_power_peaks_at_moderate_tip_path_plane_angles():
     # Seed (section 5.1.2, Fig. 5.5a, mu = 0.165): most intense BVI for alpha_TPP between
     # +1.63 and +5.63 deg; level flight (-1.37 deg) radiates little, as do steeper states.

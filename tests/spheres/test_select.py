@@ -150,6 +150,7 @@ def _one_level(db, method="bilinear"):
     return lambda mu, alpha: db.select(mu, alpha, method=method)[3, 1, 2]
 
 
+@pytest.mark.xla_path
 @pytest.mark.parametrize("method", ["bilinear", "gamma-effective"])
 def test_gradients_match_central_differences_inside_cells(bilinear_db, method):
     db = eqx.tree_at(lambda d: d.drag_coefficient, bilinear_db, jnp.asarray(0.9))
