@@ -3,7 +3,7 @@
 Run ``python benchmarks/bench_fast_farassat.py`` from the repository root (about 3 minutes on
 2 vCPU; ``--full`` adds the whole sphere through the XLA path, 1.5 minutes more). XLA's YNN
 fusion is switched off here (``XLA_FLAGS=--xla_cpu_experimental_ynn_fusion_type=``, faster for
-the XLA path, CPU-PERFORMANCE-NOTES). On the inputs `acoustic_pressure` gives
+the XLA path, benchmarks/README.md). On the inputs `acoustic_pressure` gives
 `_farassat._pressure_at_observers` for the AH-1 at mu = 0.165, alpha_TPP = 3.63 deg and the
 default `BVISourceModel` (2 blades x 64 stations, 2401 source samples, 6144 samples per window)
 it times, in the same process:

@@ -89,7 +89,7 @@ def peak_gb() -> float:
 
 
 def main(x64: bool = False):
-    # See CPU-PERFORMANCE-NOTES.md: XLA's YNNPACK reduction fusion is slow on these kernels.
+    # XLA's YNNPACK reduction fusion is slow on these kernels (README.md beside this file).
     os.environ.setdefault("XLA_FLAGS", "--xla_cpu_experimental_ynn_fusion_type=")
     import equinox as eqx
     import jax

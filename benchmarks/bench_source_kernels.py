@@ -12,7 +12,7 @@ each beside a vectorised NumPy implementation of the same computation timed in t
 (ratios are NumPy time / JAX time), and a 2048^2 float32 matmul as the machine's reference rate.
 XLA reads `XLA_FLAGS` when JAX starts, so each setting runs in its own process: the default, and
 ``XLA_FLAGS=--xla_cpu_experimental_ynn_fusion_type=`` (YNN fusion off; see
-CPU-PERFORMANCE-NOTES). The largest relative difference from a float64 NumPy reference is
+benchmarks/README.md). The largest relative difference from a float64 NumPy reference is
 printed too, because on jax 0.10.2 the YNN fusion was seen to return wrong float32 sums.
 """
 

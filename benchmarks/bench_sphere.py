@@ -3,7 +3,7 @@
 Run ``python benchmarks/bench_sphere.py`` from the repository root (about 10 minutes on 2
 vCPU; ``--repeats 1 --ynn-off-only`` takes a quarter of that). For each XLA setting, in its own process (XLA reads
 `XLA_FLAGS` when JAX starts): the default, and ``XLA_FLAGS=--xla_cpu_experimental_ynn_fusion_type=``
-(YNN fusion off; see CPU-PERFORMANCE-NOTES), it times in float32:
+(YNN fusion off; see benchmarks/README.md), it times in float32:
 
 - `qsam_jax.source.radiation_sphere` at the default `BVISourceModel` (25 R sphere on a 5 deg
   grid: 1800 observers; 0.3 deg azimuth steps over two revolutions; 2 blades x 64 stations;

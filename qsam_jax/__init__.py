@@ -1,9 +1,11 @@
 """qsam_jax: differentiable Quasi-Static Acoustic Mapping (Q-SAM) of helicopter BVI noise.
 
-Stages (one subpackage each, see DESIGN.md): `units`, `atmosphere`, `aircraft`, `performance`,
-`trajectory`, `source`, `plot`, `cli`. Importing the package never changes JAX flags; enable
-float64 yourself (``jax.config.update("jax_enable_x64", True)``) for gradient checks and
-optimisation.
+Stages, one subpackage each, lowest first (each imports only those below it; the README's
+"Architecture"): `units`, `atmosphere` and `aircraft`, `performance`, `trajectory`, `source`
+(the BVI source model and radiation spheres), `spheres` (the sphere database and sphere
+selection), `ground` (mapping to the ground: SEL, SEL_av, time histories), `plot`, `cli`.
+Importing the package never changes JAX flags; enable float64 yourself
+(``jax.config.update("jax_enable_x64", True)``) for gradient checks and optimisation.
 """
 
 import importlib

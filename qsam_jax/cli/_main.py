@@ -12,7 +12,7 @@ from .. import __version__
 from . import _demo, _map, _spheres, _state, _trajectory
 from . import _simulate
 
-# CPU-PERFORMANCE-NOTES.md: XLA's YNNPACK fusion made our all-pairs reductions 5-7x slower.
+# XLA's YNNPACK fusion made our all-pairs reductions 5-7x slower (benchmarks/README.md).
 FAST_XLA_FLAGS = "--xla_cpu_experimental_ynn_fusion_type="
 
 
@@ -40,7 +40,7 @@ def configure_process() -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The `qsam` parser with every command of the contract (API.md) registered."""
+    """The `qsam` parser with every command registered."""
     parser = _Parser(
         prog="qsam",
         description="Quasi-Static Acoustic Mapping (Q-SAM) of helicopter BVI noise.",
