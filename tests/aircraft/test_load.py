@@ -391,18 +391,22 @@ def test_the_same_aircraft_in_other_units_is_the_same_aircraft(write, key_path, 
 
 
 @pytest.mark.parametrize(
-    "key_path, value",
+    "key_path, value, field",
     [
-        ("airframe.flat_plate_area.value", 0.0),  # a drag-free airframe
-        ("bvi.effective_inflow_k.value", 2.0),
-        ("rotor.n_blades.value", 1),
-        ("rotor.n_blades.value", 12),
+        ("airframe.flat_plate_area.value", 0.0, "flat_plate_area_ft2"),  # a drag-free airframe
+        ("bvi.effective_inflow_k.value", 2.0, "effective_inflow_k"),
+        ("rotor.n_blades.value", 1, "n_blades"),
+        ("rotor.n_blades.value", 12, "n_blades"),
     ],
 )
-def test_the_ends_of_the_valid_ranges_are_accepted(write, key_path, value):
+def test_the_ends_of_the_valid_ranges_are_accepted(write, key_path, value, field):
+    """An edge value loads as itself, and the rest of the aircraft is the built-in one."""
     document = _built_in_document("AH-1")
     _set(key_path, value)(document)
-    aircraft.load(write(document))
+    ac, built_in = aircraft.load(write(document)), aircraft.load("AH-1")
+    assert float(getattr(ac, field)) == value
+    others = {k: v for k, v in _values(ac).items() if k != field}
+    assert others == {k: v for k, v in _values(built_in).items() if k != field}
 
 
 def test_a_file_that_is_not_toml_names_the_file_and_the_parse_error(write):

@@ -11,7 +11,7 @@ import pytest
 import qsam_jax as qs
 from qsam_jax import _native
 from qsam_jax.ground import _fast_ray, _ray
-from tests.ground.test_gradients import PLANE, database, directional_spl, segments
+from tests.ground.helpers import PLANE, database, directional_spl, segments
 
 BANDS = qs.atmosphere.third_octave_bands(50.0, 10000.0).center_hz[::2]  # 12 bands: whole and part vectors
 N_PSI, N_ELEM, N_OBS = 12, 3, 40
@@ -94,18 +94,40 @@ def test_batches_of_observers_are_summed_as_one():
         np.testing.assert_array_equal(getattr(ours, name).reshape(getattr(alone, name).shape), getattr(alone, name))
 
 
+def autodiff_partials(energy, d_state, psi0, theta_grid, psi, theta, rho, doppler, absorption, weighting):
+    """An independent computation of the band sum and its partials at each ray: the value by
+    `received_band_sum`, its derivatives in (psi, theta, rho, s) by `jax.grad` of it, and those in
+    the state as the band sum of the sphere's derivative spheres (the sum is linear in E_b)."""
+
+    def one(e, de, *ray):
+        def value(p, t, r, s):
+            return _ray.received_band_sum(e, psi0, theta_grid, p, t, r, s, absorption, weighting)
+
+        v, (dp, dt, dr, ds) = jax.value_and_grad(value, argnums=(0, 1, 2, 3))(*ray)
+        d_state = jnp.stack([_ray.received_band_sum(de[k], psi0, theta_grid, *ray, absorption, weighting)
+                             for k in range(2)])
+        return _ray.BandSumPartials(value=v, d_rho=dr, d_doppler=ds, d_psi=dp, d_theta=dt, d_state=d_state)
+
+    over_elements = jax.vmap(one)
+    return jax.vmap(over_elements, in_axes=(None, None, 0, 0, 0, 0))(energy, d_state, psi, theta, rho, doppler)
+
+
 def test_the_xla_path_without_the_kernel(monkeypatch):
-    """QSAM_JAX_NO_NATIVE=1 (as without a compiler): the XLA path's own numbers, batched alike."""
+    """QSAM_JAX_NO_NATIVE=1 (as without a compiler): the band sum and the hand-written partials of
+    the XLA path are those of an independent computation (autodiff of the plain band sum), batched alike."""
     monkeypatch.setenv("QSAM_JAX_NO_NATIVE", "1")
     assert not _fast_ray.PARTIALS_KERNEL.available()
     args = rays(jnp.float64, True)
-    ours, theirs = _fast_ray.band_sum_partials(*args), xla_partials(*args)
+    alone, theirs = _fast_ray.band_sum_partials(*args), autodiff_partials(*args)
     for name in FIELDS:
-        np.testing.assert_array_equal(getattr(ours, name), getattr(theirs, name))
+        assert relative_error(getattr(alone, name), getattr(theirs, name)) < 1e-13, name
+    theta_grid, theta = np.asarray(args[3]), np.asarray(args[5])
+    clamped = (theta < theta_grid[0]) | (theta > theta_grid[-1])
+    assert clamped.sum() > 5 and np.all(np.asarray(theirs.d_theta)[clamped] == 0.0)
     batched = [a.reshape(4, -1, N_ELEM) for a in args[4:8]]
     ours = _fast_ray.band_sum_partials(*args[:4], *batched, *args[8:])
     for name in FIELDS:  # XLA fuses a batch of batches otherwise: rounding
-        assert relative_error(getattr(ours, name).reshape(getattr(theirs, name).shape), getattr(theirs, name)) < 1e-14
+        assert relative_error(getattr(ours, name).reshape(getattr(alone, name).shape), getattr(alone, name)) < 1e-14
 
 
 @needs_kernel

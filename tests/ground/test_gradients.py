@@ -13,34 +13,13 @@ import pytest
 
 import qsam_jax as qs
 from qsam_jax import ground
-from qsam_jax.trajectory import Segment
-from tests.ground.test_mapping import BANDS, PSI, R0, THETA
+from tests.ground.helpers import PLANE, database, directional_spl, segments
 from tests.helpers import central_difference
-
-MU = np.array([0.1, 0.2, 0.3])
-ALPHA = np.deg2rad(np.array([-4.0, 2.0, 8.0, 14.0]))
-PLANE = ground.ObserverPlane(-1000.0, 1500.0, -1000.0, 1000.0, 500.0)
-
-
-def directional_spl():
-    """Smooth band levels over (mu, alpha_TPP, psi, theta, band): loud ahead-advancing and below."""
-    mu, alpha, psi, theta, band = np.meshgrid(MU, ALPHA, PSI, THETA, np.arange(BANDS.size), indexing="ij")
-    return 95.0 + 40.0 * mu + 20.0 * alpha + 4.0 * np.sin(psi + 0.5) - 6.0 * np.sin(theta) - 3.0 * band
-
-
-def database(spl):
-    return qs.spheres.SphereDatabase.from_arrays(
-        mu=MU, alpha_tpp=ALPHA, psi=PSI, theta=THETA, band_hz=BANDS, spl_db=spl, radius_ft=R0
-    )
 
 
 @pytest.fixture(scope="module")
 def ah1():
     return qs.aircraft.load("AH-1")
-
-
-def segments(gamma_deg, decel_g):
-    return [Segment(gamma_deg, 500.0), Segment(gamma_deg, 400.0, decel_g=decel_g)]
 
 
 def assert_matches_central_differences(value_and_grad, x, step=1e-6, rtol=1e-5):

@@ -9,12 +9,9 @@ import pytest
 import qsam_jax as qs
 from qsam_jax import ground, units
 from qsam_jax.trajectory import CONTROL_POINT_FIELDS, Segment
+from tests.ground.helpers import BANDS, L0, PSI, R0, THETA
 
 A0 = units.SPEED_OF_SOUND_FT_S
-BANDS = np.array([250.0, 1000.0, 4000.0])
-PSI = np.arange(36) * (2 * np.pi / 36)
-THETA = np.deg2rad(np.linspace(-90.0, 30.0, 13))
-L0, R0 = 100.0, 100.0  # band level on the sphere (dB) and sphere radius (ft)
 L_TOTAL = L0 + 10 * np.log10(BANDS.size)  # the bands summed in energy
 H = 300.0  # flight height of the level flyover (ft)
 V = units.kt_to_ft_s(73.0)

@@ -21,41 +21,9 @@ import pytest
 import qsam_jax as qs
 from qsam_jax.spheres import BuildLockedError, PrecisionMismatchError, build, build_status, load
 from qsam_jax.spheres._parts import locked
+from tests.spheres.helpers import ALPHA, MU, STOP, analytic_sphere, build_analytic
 
-MU = [0.10, 0.15, 0.20]
-ALPHA = np.deg2rad([-2.0, 0.0, 2.0, 4.0]).tolist()
-REPOSITORY = pathlib.Path(__file__).parents[2]  # where `tests.spheres.test_build` imports from
-BANDS_HZ = 1000.0 * 10.0 ** (np.arange(-13, -9) / 10.0)  # 50 to 100 Hz, exact one-third-octave centres
-STOP = "QSAM_TEST_STOP"  # "<action> <mu>": analytic_sphere stops the build at the first sphere of that mu
-
-
-def analytic_sphere(ac, mu, alpha_tpp, *, n_psi=8, n_theta=5, radius_ft=550.0, thrust_coefficient=None,
-                    hover_tip_mach=None):
-    """A cheap, smooth sphere, made a JAX array of the default float: the builder's precision must
-    reach the workers for their spheres to equal this process's. Obeys $QSAM_TEST_STOP."""
-    action, _, at = os.environ.get(STOP, "").partition(" ")
-    if at == repr(mu):
-        if action == "interrupt":
-            raise KeyboardInterrupt  # as Ctrl-C does
-        if action == "exit-worker":
-            os._exit(1)  # a worker process dying
-        if action == "kill":
-            os.kill(os.getpid(), signal.SIGKILL)
-    psi = np.arange(n_psi) * (2 * np.pi / n_psi)
-    theta = np.linspace(-np.pi / 2, np.pi / 6, n_theta)
-    spl = (
-        60.0
-        + 100.0 * mu
-        + 50.0 * np.sin(alpha_tpp + 0.1)
-        + 5.0 * np.cos(psi)[:, None, None] * np.sin(theta)[None, :, None]
-        - np.log10(BANDS_HZ) / 3.0
-        + float(ac.weight_lb) / 1e4
-        + (0.0 if thrust_coefficient is None else 1e3 * thrust_coefficient)
-        + (0.0 if hover_tip_mach is None else 10.0 * hover_tip_mach**2)
-    )
-    return types.SimpleNamespace(
-        spl_db=jnp.asarray(spl, dtype=float), psi=psi, theta=theta, band_hz=BANDS_HZ, radius_ft=radius_ft
-    )
+REPOSITORY = pathlib.Path(__file__).parents[2]  # where `tests.spheres.helpers` imports from
 
 
 def bad_sphere(ac, mu, alpha_tpp):
@@ -63,23 +31,11 @@ def bad_sphere(ac, mu, alpha_tpp):
     return types.SimpleNamespace(**{**vars(sphere), "spl_db": sphere.spl_db.at[0, 0, 0].set(jnp.nan)})
 
 
-def _build(path, ac="AH-1", **options):
-    return build(
-        qs.aircraft.load(ac),
-        mu=MU,
-        path=path,
-        sphere_fn=analytic_sphere,
-        progress=False,
-        n_psi=8,
-        **{"alpha_tpp": ALPHA, **options},
-    )
-
-
 @pytest.fixture(scope="module")
 def reference_file(tmp_path_factory):
     """The database of one uninterrupted single-process build."""
     path = tmp_path_factory.mktemp("reference") / "db.nc"
-    _build(path)
+    build_analytic(path)
     return path
 
 
@@ -95,7 +51,7 @@ def test_a_build_holds_each_grid_points_sphere_and_what_made_it(reference, tmp_p
         np.testing.assert_array_equal(reference.spl_db[i, j], expected)
     assert reference.aircraft_name == "AH-1" and bool(np.all(reference.complete))
     model = reference.model_json
-    assert "tests.spheres.test_build:analytic_sphere" in model and '"n_psi":8' in model and '"float64":true' in model
+    assert "tests.spheres.helpers:analytic_sphere" in model and '"n_psi":8' in model and '"float64":true' in model
     np.testing.assert_allclose(float(reference.radius_ft), 550.0)
     np.testing.assert_allclose(reference.select(0.15, 0.0), reference.spl_db[1, 1], rtol=1e-13)
 
@@ -104,17 +60,17 @@ def test_a_build_records_the_thrust_coefficient_its_spheres_were_made_at(referen
     """C_T given to the sphere function, not the aircraft's W / (rho A (Omega R)^2), labels the spheres."""
     ac = qs.aircraft.load("AH-1")
     np.testing.assert_allclose(float(reference.thrust_coefficient), float(ac.thrust_coefficient()), rtol=1e-12)
-    heavier = _build(tmp_path / "heavy.nc", thrust_coefficient=0.0062)
+    heavier = build_analytic(tmp_path / "heavy.nc", thrust_coefficient=0.0062)
     np.testing.assert_allclose(float(heavier.thrust_coefficient), 0.0062, rtol=1e-12)
     np.testing.assert_allclose(float(heavier.hover_tip_mach), float(reference.hover_tip_mach), rtol=1e-12)
 
 
 def test_building_again_loads_the_finished_database(reference, tmp_path, monkeypatch):
     path = tmp_path / "db.nc"
-    first = _build(path)
+    first = build_analytic(path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["db.nc"]  # the parts folder is gone
     monkeypatch.setenv(STOP, f"interrupt {MU[0]!r}")  # would stop any computing
-    assert _build(path).checksum == first.checksum == reference.checksum
+    assert build_analytic(path).checksum == first.checksum == reference.checksum
 
 
 def test_ctrl_c_keeps_the_saved_spheres_and_the_build_resumes_to_the_same_database(
@@ -123,13 +79,13 @@ def test_ctrl_c_keeps_the_saved_spheres_and_the_build_resumes_to_the_same_databa
     path = tmp_path / "db.nc"
     monkeypatch.setenv(STOP, f"interrupt {MU[1]!r}")
     with pytest.raises(KeyboardInterrupt) as stopped:
-        _build(path)
+        build_analytic(path)
     assert any("db.nc.parts" in note and "resume" in note for note in stopped.value.__notes__)
     status = build_status(path)
     assert not path.exists() and status.complete.sum() == len(ALPHA)  # the first mu line
     assert bool(np.all(status.complete[0])) and status.aircraft_name == "AH-1"
     monkeypatch.delenv(STOP)
-    assert _build(path).checksum == reference.checksum
+    assert build_analytic(path).checksum == reference.checksum
     assert filecmp.cmp(path, reference_file, shallow=False)  # netCDF-4 writes no time stamps: the same bytes
 
 
@@ -137,8 +93,8 @@ def test_a_killed_process_and_damaged_files_resume_to_the_same_database(referenc
     path = tmp_path / "db.nc"
     script = (
         "import jax; jax.config.update('jax_enable_x64', True)\n"
-        "from tests.spheres.test_build import _build\n"
-        f"_build({str(path)!r})\n"
+        "from tests.spheres.helpers import build_analytic\n"
+        f"build_analytic({str(path)!r})\n"
     )
     environment = {**os.environ, STOP: f"kill {MU[2]!r}"}
     done = subprocess.run([sys.executable, "-c", script], cwd=REPOSITORY, env=environment, capture_output=True)
@@ -155,7 +111,7 @@ def test_a_killed_process_and_damaged_files_resume_to_the_same_database(referenc
     saved = folder / "sphere_0001_0002.npz"
     saved.write_bytes(saved.read_bytes()[:100])
     assert build_status(path).complete.sum() == 2 * len(ALPHA) - 1
-    assert _build(path).checksum == reference.checksum
+    assert build_analytic(path).checksum == reference.checksum
     assert sorted(p.name for p in tmp_path.iterdir()) == ["db.nc"]
 
 
@@ -163,20 +119,20 @@ def test_spheres_from_worker_processes_equal_this_processs_even_after_a_worker_d
     path = tmp_path / "db.nc"
     monkeypatch.setenv(STOP, f"exit-worker {MU[2]!r}")
     with pytest.raises(Exception, match="terminated abruptly") as stopped:
-        _build(path, workers=2)
+        build_analytic(path, workers=2)
     assert "db.nc.parts" in " ".join(stopped.value.__notes__)
     from_workers = build_status(path).complete.sum()
     assert 0 < from_workers < len(MU) * len(ALPHA)
     monkeypatch.delenv(STOP)
     # The workers' spheres and this process's make the same bytes as the single-process build.
-    assert _build(path).checksum == reference.checksum
+    assert build_analytic(path).checksum == reference.checksum
 
 
 @pytest.mark.slow
 def test_a_dask_cluster_builds_the_same_database(reference, tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        db = _build(tmp_path / "db.nc", scheduler=cluster.scheduler_address)
+        db = build_analytic(tmp_path / "db.nc", scheduler=cluster.scheduler_address)
     assert db.checksum == reference.checksum
 
 
@@ -187,18 +143,18 @@ def test_a_build_refuses_to_mix_with_another_database(reference, tmp_path, monke
     path = tmp_path / "db.nc"
     monkeypatch.setenv(STOP, f"interrupt {MU[1]!r}")
     with pytest.raises(KeyboardInterrupt):
-        _build(path)
+        build_analytic(path)
     with pytest.raises(ValueError, match="different database .*alpha_tpp"):
-        _build(path, alpha_tpp=ALPHA[:2])
+        build_analytic(path, alpha_tpp=ALPHA[:2])
     with pytest.raises(ValueError, match="different database .*aircraft_json"):
-        _build(path, ac="Bell206B")
+        build_analytic(path, ac="Bell206B")
     with pytest.raises(ValueError, match="different database .*thrust_coefficient"):
-        _build(path, thrust_coefficient=[0.005, 0.006])
+        build_analytic(path, thrust_coefficient=[0.005, 0.006])
     monkeypatch.delenv(STOP)
     finished = tmp_path / "finished.nc"
     reference.save(finished)
     with pytest.raises(ValueError, match="already holds a different sphere database"):
-        _build(finished, n_theta=4)
+        build_analytic(finished, n_theta=4)
 
 
 def test_a_float32_build_stores_float32_spheres_in_float64_and_resumes_only_in_float32(
@@ -207,17 +163,17 @@ def test_a_float32_build_stores_float32_spheres_in_float64_and_resumes_only_in_f
     path = tmp_path / "db.nc"
     monkeypatch.setenv(STOP, f"interrupt {MU[1]!r}")
     with pytest.raises(KeyboardInterrupt):
-        _build(path, float64=False)
+        build_analytic(path, float64=False)
     with pytest.raises(PrecisionMismatchError, match="unfinished build of .*, computed in float32: pass float64=False"):
-        _build(path)
+        build_analytic(path)
     monkeypatch.delenv(STOP)
-    single = _build(path, float64=False)
+    single = build_analytic(path, float64=False)
     assert '"float64":false' in single.model_json and single.spl_db.dtype == jnp.float64
     # The analytic sphere rounded once to float32: the float64 reference to float32's 6e-8 relative.
     np.testing.assert_array_equal(single.spl_db, np.asarray(reference.spl_db).astype(np.float32))
     np.testing.assert_array_equal(single.mu, reference.mu)  # the grid exact, not rounded
     with pytest.raises(PrecisionMismatchError, match="already holds this sphere database, computed in float32"):
-        _build(path, float64=True)
+        build_analytic(path, float64=True)
 
 
 def test_bad_spheres_and_options_are_refused(tmp_path, monkeypatch):
@@ -248,7 +204,7 @@ def test_build_status_refuses_a_folder_that_is_not_a_build(tmp_path):
 
 def test_the_finished_file_is_an_ordinary_sphere_database(reference, tmp_path):
     path = tmp_path / "db.nc"
-    _build(path)
+    build_analytic(path)
     assert load(path).checksum == reference.checksum
 
 
@@ -260,7 +216,7 @@ C_T = [0.0050, 0.0062]
 @pytest.fixture(scope="module")
 def thrust_grid_file(tmp_path_factory):
     path = tmp_path_factory.mktemp("thrust") / "db.nc"
-    _build(path, thrust_coefficient=C_T)
+    build_analytic(path, thrust_coefficient=C_T)
     return path
 
 
@@ -269,7 +225,7 @@ def test_a_build_over_two_c_t_equals_two_builds_at_one_c_t_each(thrust_grid_file
     assert db.axes == ("mu", "alpha_tpp", "thrust_coefficient") and db.schema_version == 2
     np.testing.assert_array_equal(db.thrust_coefficient, C_T)
     for k, c_t in enumerate(C_T):
-        single = _build(tmp_path / f"single{k}.nc", thrust_coefficient=c_t)
+        single = build_analytic(tmp_path / f"single{k}.nc", thrust_coefficient=c_t)
         assert single.axes == ("mu", "alpha_tpp") and float(single.thrust_coefficient) == c_t
         np.testing.assert_array_equal(db.spl_db[:, :, k], single.spl_db)  # the same spheres, bit for bit
         np.testing.assert_allclose(db.at(thrust_coefficient=c_t).spl_db, single.spl_db, rtol=1e-13)
@@ -280,15 +236,15 @@ def test_an_interrupted_c_t_and_m_h_build_resumes_to_the_same_database(thrust_gr
     path = tmp_path / "db.nc"
     monkeypatch.setenv(STOP, f"interrupt {MU[1]!r}")
     with pytest.raises(KeyboardInterrupt):
-        _build(path, thrust_coefficient=C_T, hover_tip_mach=[0.62, 0.66])
+        build_analytic(path, thrust_coefficient=C_T, hover_tip_mach=[0.62, 0.66])
     status = build_status(path)
     assert status.complete.shape == (len(MU), len(ALPHA), 2, 2) and status.complete.sum() == len(ALPHA) * 4
     np.testing.assert_array_equal(status.thrust_coefficient, C_T)
     assert sorted(p.name for p in status.folder.glob("*.npz"))[0] == "sphere_0000_0000_0000_0000.npz"
     monkeypatch.delenv(STOP)
     rotor = {"thrust_coefficient": C_T, "hover_tip_mach": [0.62, 0.66]}
-    resumed = _build(path, **rotor)
-    assert resumed.checksum == _build(tmp_path / "once.nc", **rotor).checksum
+    resumed = build_analytic(path, **rotor)
+    assert resumed.checksum == build_analytic(tmp_path / "once.nc", **rotor).checksum
     np.testing.assert_allclose(resumed.at(hover_tip_mach=0.62).spl_db[:, :, 0], load(thrust_grid_file).spl_db[:, :, 0]
                                + 10.0 * 0.62**2, rtol=1e-13)  # fmt: skip
 
@@ -303,12 +259,12 @@ def test_a_second_build_of_the_same_database_is_refused_while_the_first_holds_th
     with locked(folder):  # as a build running in another process holds it
         lock = folder / "build.lock"
         with pytest.raises(BuildLockedError) as refused:
-            _build(path)
+            build_analytic(path)
         message = str(refused.value)
         assert str(lock) in message and f"pid {os.getpid()}" in message and socket.gethostname() in message
         assert f"delete {lock}" in message and "stale" in message
         assert not list(folder.glob("sphere_*"))  # the refused build wrote nothing
-    assert _build(path).checksum == reference.checksum  # released: the next build runs
+    assert build_analytic(path).checksum == reference.checksum  # released: the next build runs
     assert sorted(p.name for p in tmp_path.iterdir()) == ["db.nc"]
 
 
@@ -319,7 +275,7 @@ def test_a_lock_recorded_by_another_host_is_refused_and_a_dead_processs_is_taken
     lock = folder / "build.lock"
     lock.write_text(json.dumps({"pid": os.getpid(), "host": "elsewhere.example", "started_utc": "2026-01-01"}))
     with pytest.raises(BuildLockedError, match=r"pid \d+ on host 'elsewhere.example' .*another host's lock.*delete"):
-        _build(path)
+        build_analytic(path)
     finished = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
     lock.write_text(json.dumps({"pid": int(finished.stdout), "host": socket.gethostname(), "started_utc": "x"}))
-    assert _build(path).checksum == reference.checksum
+    assert build_analytic(path).checksum == reference.checksum

@@ -7,7 +7,7 @@ import pytest
 
 import qsam_jax as qs
 from qsam_jax.cli import main
-from tests.spheres.test_build import STOP, analytic_sphere
+from tests.spheres.helpers import STOP, analytic_sphere
 
 GRID = ("--mu", "0.1:0.2:3", "--alpha-deg=-2:4:4")
 

@@ -44,8 +44,14 @@ def test_an_edit_to_the_sphere_code_names_another_file(monkeypatch, tmp_path):
     assert qs.spheres.small_database_path(tmp_path) != base
 
 
-def test_the_source_model_is_a_valid_bvi_source_model():
-    qs.source.BVISourceModel.from_mapping(qs.spheres.SMALL_MODEL)
+def test_the_source_model_keeps_the_converged_wake_and_span_settings():
+    """The small database's spheres are the source model's at its converged (default) wake step
+    and span stations, 2.5 deg and 64 (tests/source/test_convergence.py); only the sphere's grid,
+    the azimuth step, the samples and the top band are coarser than the defaults."""
+    model, default = qs.source.BVISourceModel.from_mapping(qs.spheres.SMALL_MODEL), qs.source.BVISourceModel()
+    assert (model.wake_step_deg, model.span_stations) == (default.wake_step_deg, default.span_stations) == (2.5, 64)
+    assert {name: getattr(model, name) for name in qs.spheres.SMALL_MODEL} == qs.spheres.SMALL_MODEL
+    assert model.resolution_deg > default.resolution_deg and model.band_max_hz < default.band_max_hz
 
 
 @pytest.mark.parametrize(
