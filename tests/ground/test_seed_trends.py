@@ -3,19 +3,19 @@
 The spheres come from `qs.spheres.small_database()` (our BVI source model, mu 0.06-0.26 x
 alpha_TPP -4.5..13.5 deg in steps of 0.01 x 0.25 deg); the seed's come from its own model, and
 the seed itself warns that its levels are trends, not absolute (section 5.2). So these tests
-assert the seed's *trends* and each docstring states our numbers beside the seed's. The
-observer plane is the seed's (Fig. 5.8) at 8 x its spacing (440 ft). At 220 ft every test gives
-the same verdict but one (the loud area of Fig. 5.11-5.15, whose docstring says why), and values
-move by up to 2.2 dB (the peak SEL of the -8 deg pass; SEL_av by up to 2.0 dB).
+assert the seed's *trends*; each docstring quotes the seed, and our own numbers are printed
+where they are computed: in each assertion's message, in the reason of each expected failure
+(pytest's summary shows it) and in notebook 04 (`notebooks/04_ground_noise.ipynb`), which sets
+them beside the seed's. The observer plane is the seed's (Fig. 5.8) at 8 x its spacing
+(440 ft). At 220 ft every test gives the same verdict but one (the loud area of Fig. 5.11-5.15,
+whose docstring says why).
 
-The numbers do not depend on the database's grid: halving its mu step (0.005) moves them by at
-most 0.65 dB (SEL_av of strategy 1's -6 deg approach in a 20 kt tailwind) and halving its
-alpha_TPP step (0.125 deg) by at most 0.2 dB, and every test gives the same verdict on both
-grids. Our P_av has features about 1 deg wide in alpha_TPP, which the earlier 0.02 x 1.5 deg
-grid (143 spheres) did not resolve: there SEL_av were up to 4.6 dB off (mostly too loud), and
-four tests had the other verdict: the -4 deg footprint passed as symmetric; strategy 1's -6 deg
-SEL_av did not peak at a 10 kt headwind; the tailwind lowered the Fig. 5.35 decelerating
-approach's SEL_av (97.7 dBA from 100.7); and the spheres' share of that change was negative
+The verdicts do not depend on the database's grid: every test gives the same one with its mu
+step or its alpha_TPP step halved. Our P_av has features about 1 deg wide in alpha_TPP, which
+the earlier 0.02 x 1.5 deg grid (143 spheres) did not resolve: there four tests had the other
+verdict: the -4 deg footprint passed as symmetric; strategy 1's -6 deg SEL_av did not peak at a
+10 kt headwind; the tailwind lowered the Fig. 5.35 decelerating approach's SEL_av; and the
+spheres' share of that change was negative
 (test_strategy_2_changes_sel_av_through_the_spheres_alone[decelerating]).
 """
 
@@ -110,11 +110,9 @@ def wind_sweeps(db, ah1):
 def test_fig_5_9_the_minus_4_deg_approach_is_the_loudest(calm):
     """Fig. 5.9, mu = 0.165: "the highest ground noise is predicted for this descent approach" (-4 deg).
 
-    Ours (440 ft plane): SEL_av 98.1, 107.3, 105.5, 89.4 dBA and peak SEL 112.9, 120.7, 116.3,
-    98.3 dBA at -2, -4, -6, -8 deg: -4 deg is the loudest by both, -6 deg close behind. Our P_av
-    at mu 0.165 peaks between the two states, near alpha_TPP 3.8 deg or gamma -5.2 deg (106.8 dB
-    with a sphere computed at 3.81 deg; -4 and -6 deg are at 2.63 and 4.63 deg), the seed's at
-    about -5 deg (section 5.3.3.1). The seed gives no numbers for these maps.
+    Ours: -4 deg is the loudest by SEL_av and by the peak SEL, -6 deg close behind; our P_av at
+    mu 0.165 peaks between the two states, the seed's at about -5 deg (section 5.3.3.1). The seed
+    gives no numbers for these maps.
     """
     fig_5_9 = calm["fig_5_9"]
     sel_av = dict(zip(FIG_5_9_GAMMA_DEG, np.asarray(fig_5_9.sel_av_db).tolist()))
@@ -147,8 +145,7 @@ def test_fig_5_9_footprints_past_minus_4_deg_lean_to_the_advancing_side(calm):
     side, as in the advance-ratio sweep: "The noise is now directed more toward the advancing side
     of the rotor (top-half of plane)" (section 5.2.1).
 
-    Ours (440 ft plane): rms of SEL(x, y) - SEL(x, -y) 12.5 and 8.7 dB, advancing less retreating
-    +12.2 and +8.7 dB at -6 and -8 deg. (At -2 and -4 deg: the next test.)
+    (At -2 and -4 deg: the next test.)
     """
     mirrored, side = footprint_asymmetry(calm)
     for steep in (-6.0, -8.0):
@@ -157,21 +154,21 @@ def test_fig_5_9_footprints_past_minus_4_deg_lean_to_the_advancing_side(calm):
 
 @pytest.mark.xfail(
     strict=True,
-    reason=(
-        "ours leans to the retreating side at -4 deg: rms of SEL(x, y) - SEL(x, -y) 3.0 dB, advancing less "
-        "retreating -2.5 dB (-2 deg: 0.1 and -0.1 dB); -4 deg (alpha_TPP 2.63 deg) lies below our P_av peak at "
-        "mu 0.165 (near 3.8 deg, gamma -5.2 deg), the seed's is near -5 deg"
-    ),
+    reason="ours leans to the retreating side at -4 deg, below our P_av peak at mu 0.165; the seed's is near -5 deg",
 )
 def test_fig_5_9_footprints_up_to_minus_4_deg_are_symmetric(calm):
     """Fig. 5.9: the contours turn asymmetric only past -4 deg, so at -2 and -4 deg they are symmetric.
 
-    Ours (440 ft plane): rms 0.1 and 3.0 dB, advancing less retreating -0.1 and -2.5 dB at -2 and
-    -4 deg: -4 deg is mildly asymmetric, to the retreating side.
+    Ours is symmetric at -2 deg and mildly asymmetric at -4 deg, to the retreating side: -4 deg
+    (alpha_TPP 2.63 deg, as the seed's) lies below our P_av peak at mu 0.165, where the seed's
+    peak is near -5 deg. The expected failure's reason prints our measures.
     """
     mirrored, side = footprint_asymmetry(calm)
-    for shallow in (-2.0, -4.0):
-        assert mirrored[shallow] < SYMMETRIC_DB and abs(side[shallow]) < SYMMETRIC_DB, (mirrored, side)
+    if not all(mirrored[g] < SYMMETRIC_DB and abs(side[g]) < SYMMETRIC_DB for g in (-2.0, -4.0)):
+        pytest.xfail(
+            "ours (440 ft plane): rms of SEL(x, y) - SEL(x, -y) {:.1f} and {:.1f} dB, advancing less retreating "
+            "{:+.1f} and {:+.1f} dB at -2 and -4 deg".format(mirrored[-2.0], mirrored[-4.0], side[-2.0], side[-4.0])
+        )
 
 
 def test_fig_5_11_to_5_15_peak_and_loud_area_are_largest_near_mu_0_14(calm):
@@ -179,15 +176,11 @@ def test_fig_5_11_to_5_15_peak_and_loud_area_are_largest_near_mu_0_14(calm):
     ... The area on the ground with SEL values over a 100 dB becomes a maximum at an advance ratio
     of 0.14".
 
-    The seed's 100 dB is its own scale; ours is 10 dB below the loudest SEL of the sweep. Ours
-    (440 ft plane): peak SEL 111.1, 121.2, 123.4, 123.6, 120.8, 117.2, 112.0, 110.6, 111.5 dBA
-    and area above it 0, 1.45, 2.61, 3.00, 1.65, 0.48, 0, 0, 0 million ft^2 at mu = 0.10, 0.12,
-    0.13, 0.14, 0.15, 0.16, 0.18, 0.20, 0.24: both largest at mu = 0.14, as the seed's. (The
-    seed's peak rises again beyond mu = 0.21; ours from 110.6 dBA at 0.20 to 111.5 dBA at 0.24,
-    and notebook 04's sweep in steps of 0.01 puts its minimum at 0.21-0.22, 110.5 dBA.)
-    The area is counted on a plane of 440 ft cells: at 220 ft the largest is at mu 0.13 (3.27
-    against 2.76 million ft^2 at 0.14), at 110 ft and at the seed's 55 ft at 0.14 again (2.99 and
-    2.98 against 2.84 at 0.13); the peak SEL is at 0.14 on all four planes.
+    The seed's 100 dB is its own scale; ours is 10 dB below the loudest SEL of the sweep. Ours:
+    the peak SEL and the area above it are both largest at mu = 0.14, as the seed's, and our peak
+    rises again beyond about mu = 0.21 too (notebook 04 prints the sweep in steps of 0.01). The
+    area is counted on a plane of 440 ft cells: on a 220 ft plane the largest is at mu 0.13, on
+    110 ft and on the seed's 55 ft at 0.14 again; the peak SEL is at 0.14 on all four planes.
     """
     sel = np.asarray(calm["minus_6"].sel_db)
     peak = sel.max(axis=1)
@@ -207,14 +200,11 @@ def test_fig_5_16_sel_av_ridge_near_700_ft_min_follows_p_av(db, calm):
     ratio range at an almost constant rate of sink of about 700 ft/min", and "the trends of the
     SEL_av curves match the trends of average sound power (P_av) ... so well".
 
-    Ours (440 ft plane), SEL_av at R/S = 300, 500, 700, 900, 1100 ft/min: mu 0.12: 95.6, 104.3,
-    105.9, 101.7, 84.2 dBA; mu 0.16: 99.3, 106.5, 108.9, 97.6, 85.5; mu 0.20: 98.9, 106.7, 110.0,
-    102.4, 91.0; mu 0.24: 94.0, 99.1, 107.6, 110.8, 101.4: loudest at 700, 700, 700, 900 ft/min,
-    and P_av of each descent's sphere (Fig. 5.6b's quantity) peaks at the same rates of sink (P_av
-    103.3, 105.6, 105.3, 107.3 dB there); correlation of SEL_av with P_av over the 20 cases 0.95.
-    The seed also finds SEL_av falling faster than P_av above the ridge ("larger when rates of
-    sink are greater than 700 ft/min", spreading and absorption over the higher path): ours falls
-    21.8, 23.4, 19.0, 9.4 dB from the peak to 1100 ft/min against P_av's 14.0, 15.6, 11.3, 6.2 dB.
+    Ours, at R/S = 300-1100 ft/min: the loudest SEL_av within 200 ft/min of 700 ft/min at every
+    advance ratio, where P_av of each descent's sphere (Fig. 5.6b's quantity) peaks too, SEL_av
+    and P_av closely correlated (notebook 04 prints both). The seed also finds SEL_av falling
+    faster than P_av above the ridge ("larger when rates of sink are greater than 700 ft/min",
+    spreading and absorption over the higher path), and so does ours.
     """
     rs_sweep = calm["rs"]
     sel_av = np.asarray(rs_sweep.sel_av_db)
@@ -258,11 +248,8 @@ def test_fig_5_17_5_18_deceleration_lowers_sel_under_the_decelerating_segment(ca
     reach 53 kt): 93 kt decelerating from the start of the descent (x ~ 8455 ft) to 62 kt at
     x = 0. Region: observers under the decelerating segment, |y| <= 1100 ft. "Considerably": by
     more than 1 dB than each of the constant speeds 53, 63, 73, 83 kt (the seed's 50 to 90), and
-    below the 93 kt one. Ours (440 ft plane): energy-mean SEL there 98.6 dBA (0.05 g) against
-    110.5, 112.6, 108.3, 104.2, 102.3 dBA at 53, 63, 73, 83, 93 kt, and 100.8 dBA (0.025 g, a
-    longer region) against 109.4, 111.7, 107.6, 103.4, 101.5 dBA; SEL_av 97.0 and 98.4 dBA
-    against 107.0, 109.2, 105.5, 101.5, 99.4. (The seed's SEL_av of the 0.05 g approach is
-    82.6 dB, section 5.3.4: its scale is not ours.)
+    below the 93 kt one; SEL_av below every constant speed's too (notebook 04 prints them). (The
+    seed's SEL_av of the 0.05 g approach is 82.6 dB, section 5.3.4: its scale is not ours.)
     """
     traj, noise = decelerating[decel_g]
     start_x, end_x = (float(x) for x in np.asarray(traj.interfaces.x_ft)[2:4])  # the decelerating segment
@@ -278,8 +265,8 @@ def test_fig_5_17_5_18_the_loudest_sel_is_at_the_end_louder_for_the_gentler_dece
     trajectory ... close to x = 0 ft, y = 0 ft", and with 0.025 g "The terminal area is associated
     with higher noise levels compared to the 0.05g case".
 
-    Ours (440 ft plane): the loudest SEL of both is at x = 0, y = 0: 114.6 dBA (0.05 g) and
-    118.8 dBA (0.025 g).
+    Ours: the loudest SEL of both is within one cell of x = 0, y = 0, the 0.025 g approach's the
+    louder (notebook 04 prints both).
     """
     peaks = {}
     for decel_g, (_, noise) in decelerating.items():
@@ -293,8 +280,9 @@ def test_fig_5_19_doubling_the_flat_plate_area_lowers_sel_across_the_plane(db, a
     """Fig. 5.19, 93 kt (mu = 0.210), -3 deg, f 14 -> 28 ft^2 on the descent: "Substantial reductions
     in SEL levels are noted over the entire ground plane."
 
-    Ours (440 ft plane): SEL lower at every observer, by 11.9-16.5 dB; SEL_av 104.6 -> 90.3 dBA.
-    The descent from 1000 ft begins at x = 18,081 ft, so the level entry starts at 18,600 ft.
+    Ours: SEL lower at every observer by more than 5 dB, SEL_av by more than 10 dB (notebook 04
+    prints the range). The descent from 1000 ft begins at x = 18,081 ft, so the level entry starts
+    at 18,600 ft.
     """
     noise = {
         f_x: ground.map_noise(db, qs.trajectory.approach(ah1, -3.0, 93.0, x_force_area_ft2=f_x, start_x_ft=18600.0),
@@ -311,9 +299,8 @@ def test_fig_5_26_to_5_28_strategy_1_winds(wind_sweeps):
 
     Seed: at -6 deg "with headwinds, the peak SEL values on the ground increase slightly, and with
     tailwinds the levels are reduced"; at -3 deg "headwinds cause the peak ground noise levels to
-    decrease and tailwinds cause the levels to increase". Ours (SEL_av, 440 ft plane):
-    -6 deg: 92.1 / 105.5 / 107.8 dBA (tailwind / calm / headwind), peak 100.9 / 116.3 / 120.0;
-    -3 deg: 106.8 / 103.4 / 99.2 dBA, peak 121.0 / 117.7 / 113.4. Every sign as the seed's.
+    decrease and tailwinds cause the levels to increase". Ours: every sign as the seed's, by
+    SEL_av and by the peak SEL (notebook 04 prints them).
     """
     sel_av = np.asarray(wind_sweeps["airspeed"].sel_av_db)
     peak = np.asarray(wind_sweeps["airspeed"].peak_sel_db)
@@ -338,12 +325,11 @@ def test_fig_5_28_strategy_1_sel_av_peaks_at_a_10_kt_headwind(db, ah1, wind_swee
     values increase steadily, peaking at conditions corresponding to 10 knots, which corresponds
     to an effective/aerodynamic flight path angle of -5.1 deg", and SEL_av falls again beyond.
 
-    Our 10 kt state has gamma_a -5.18 deg (alpha_TPP 3.81 deg), where our P_av peaks too: from
-    the database 103.3, 106.4, 103.7 dB at 0, 10, 20 kt (spheres computed at the states: 103.3,
-    106.8, 103.7). The headwind also slows the ground speed (73 -> 63 -> 53 kt), lengthening the
-    exposure by 0.6 and 1.4 dB. SEL_av from the database: 105.5, 110.6, 107.8 dBA; mapped from
-    each approach's own two spheres computed at its states (level entry, descent): 105.3, 111.1,
-    107.8 dBA. Both peak at 10 kt, as the seed's.
+    Our 10 kt state's gamma_a is about the seed's -5.1 deg (the same quasi-static model), near our
+    P_av peak at this advance ratio. The headwind also slows the ground speed (73 -> 63 -> 53 kt), lengthening the
+    exposure (10 log10 of the speeds' ratio). SEL_av from the database and mapped from each
+    approach's own two spheres computed at its states (level entry, descent) both peak at 10 kt,
+    as the seed's.
     """
     steep = np.asarray(wind_sweeps["airspeed"].sel_av_db)[1]
     from_db = {w: float(steep[WIND_KT.index(w)]) for w in (0.0, 10.0, 20.0)}
@@ -371,7 +357,7 @@ def test_fig_5_32_strategy_2_headwind_raises_sel_av(wind_sweeps):
     """Section 5.3.3.2 (Fig. 5.32, 5.34), strategy 2 (hold ground speed 73 kt and gamma_g).
 
     Seed: "with headwinds at a -6 deg inertial glideslope, the SEL values on the ground increase".
-    Ours (SEL_av, 440 ft plane): -6 deg: 105.5 dBA calm -> 109.9 dBA in a 20 kt headwind.
+    Ours: SEL_av rises by more than 1 dB in a 20 kt headwind.
     """
     sel_av = np.asarray(wind_sweeps["groundspeed"].sel_av_db)
     assert sel_av[1, HEAD] > sel_av[1, CALM] + 1.0, sel_av
@@ -390,9 +376,8 @@ def test_strategy_2_changes_sel_av_through_the_spheres_alone(db, ah1, approach):
     and the propagation in the moving air. -6 deg, 20 kt tailwind, at 73 kt and on the 0.05 g
     deceleration from 93 kt: the same times, positions and ground speeds as in calm air; flown with
     the calm approach's spheres (keeping its own tilt, drifting bubble and Doppler shift) SEL_av is
-    the calm one within 0.2 dB. Ours (440 ft plane): constant speed 105.51 dBA calm, 105.59 with
-    the calm spheres, 107.20 with its own; decelerating 96.95, 97.06, 98.73: of the tailwind's
-    +1.69 and +1.78 dB, the spheres' are +1.61 and +1.67 dB.
+    the calm one within 0.2 dB, and with its own spheres more than 1 dB louder: nearly all of the
+    tailwind's change is the spheres'.
     """
     calm, tail = (qs.trajectory.approach(ah1, wind_kt=w, strategy="groundspeed", **STRATEGY_2_APPROACHES[approach])
                   for w in (0.0, -20.0))
@@ -409,26 +394,24 @@ def test_strategy_2_changes_sel_av_through_the_spheres_alone(db, ah1, approach):
 
 @pytest.mark.xfail(
     strict=True,
-    reason=(
-        "a difference of the source model, not of the strategy or the mapping: -6 deg, 73 kt ground speed, R/S "
-        "773 ft/min held (as the seed's procedure 2); the 20 kt tailwind flies 53.2 kt (the seed's 'about 53'), "
-        "gamma_a -8.25 deg, so (mu, alpha_TPP) (0.165, 4.63 deg) -> (0.120, 7.53 deg). SEL_av 105.51 -> 107.20 "
-        "dBA: the spheres +1.61, the tilt, drift and Doppler +0.08, exposure time 0 (same ground speed and "
-        "times; test_strategy_2_changes_sel_av_through_the_spheres_alone). P_av of the states rises, database "
-        "103.34 -> 104.57 dB, spheres computed at the states 103.29 -> 104.63, where the seed's falls (Fig. "
-        "5.33): our P_av ridge lies at ~770 ft/min at 53 kt (104.7 dB) and ~680 ft/min at 73 kt (106.5 dB, "
-        "about 1.5 deg wide in alpha_TPP), so along 773 ft/min the calm state is on the 73 kt ridge's steep "
-        "flank and the tailwind's on the 53 kt ridge; the seed's low-speed maximum is near gamma -7.5 deg "
-        "(Fig. 5.6c)"
-    ),
+    reason="a difference of the source model, not of the strategy or the mapping (the docstring says why)",
 )
 def test_fig_5_32_strategy_2_tailwind_lowers_sel_av(wind_sweeps):
     """Section 5.3.3.2: "with tailwinds the levels are reduced" (-6 deg, strategy 2).
 
-    Ours (SEL_av, 440 ft plane): 105.5 dBA calm -> 107.2 dBA in a 20 kt tailwind: not reduced.
+    Ours rises. -6 deg, 73 kt ground speed, R/S 773 ft/min held (as the seed's procedure 2): the
+    20 kt tailwind flies about 53 kt (the seed's "about 53") on a steeper gamma_a, so the state
+    moves to a lower mu and a higher alpha_TPP. Nearly all of the change is the spheres'
+    (test_strategy_2_changes_sel_av_through_the_spheres_alone; the exposure time is the calm
+    one's, the ground speed and times being the same), and P_av of the states rises where the
+    seed's falls (Fig. 5.33): along 773 ft/min the calm state is on the steep flank of our 73 kt
+    P_av ridge and the tailwind's on our 53 kt ridge, while the seed's low-speed maximum is near
+    gamma -7.5 deg (Fig. 5.6c). The expected failure's reason prints our SEL_av.
     """
     sel_av = np.asarray(wind_sweeps["groundspeed"].sel_av_db)
-    assert sel_av[1, TAIL] < sel_av[1, CALM], sel_av
+    if not sel_av[1, TAIL] < sel_av[1, CALM]:
+        pytest.xfail(f"ours (440 ft plane): SEL_av {sel_av[1, CALM]:.2f} dBA calm -> {sel_av[1, TAIL]:.2f} dBA in "
+                     "the 20 kt tailwind")
 
 
 @pytest.fixture(scope="module")
@@ -449,8 +432,7 @@ def test_fig_5_35_decelerating_approach_fares_poorly_in_a_headwind_under_strateg
     113 kt on the constant-speed part), 80.3 dB (-2.3) in a 20 kt tailwind: "more effective under
     tailwind conditions, but fares poorly with headwinds".
 
-    Ours (440 ft plane): 96.95 dBA calm, 105.93 dBA (+8.98) in the headwind, 98.73 dBA (+1.78) in
-    the tailwind: the headwind's rise is the larger change, as the seed's (the tailwind's sign: the next
+    Ours: the headwind's rise is the larger change, as the seed's (the tailwind's sign: the next
     test).
     """
     rise, tail = fig_5_35[20.0] - fig_5_35[0.0], fig_5_35[-20.0] - fig_5_35[0.0]
@@ -459,20 +441,19 @@ def test_fig_5_35_decelerating_approach_fares_poorly_in_a_headwind_under_strateg
 
 @pytest.mark.xfail(
     strict=True,
-    reason=(
-        "the same difference of the source model as the constant-speed tailwind's (Fig. 5.32): SEL_av 96.95 -> "
-        "98.73 dBA, of which the spheres +1.67 dB (test_strategy_2_changes_sel_av_through_the_spheres_alone). "
-        "20 kt less airspeed moves every state: the 73 kt descent before the deceleration is quieter than the "
-        "calm 93 kt one (energy-mean P_av 94.7 against 99.3 dB), but the deceleration, the terminal part, "
-        "sweeps mu 0.165 -> 0.075 at alpha_TPP 9.2-12.2 deg, across our low-speed ridge (P_av up to 103.3 dB at "
-        "mu 0.10), and is the louder, 97.5 against 94.6 dB (the 33 kt hold after x = 0 is quieter, 88.6 "
-        "against 101.9 dB). The seed's account has the same two effects, the constant-speed part quieter and "
-        "the terminal part louder 'because of low effective advance ratios', netting -2.3 dB"
-    ),
+    reason="the same difference of the source model as the constant-speed tailwind's (Fig. 5.32; the docstring)",
 )
 def test_fig_5_35_tailwind_lowers_sel_av_of_the_decelerating_approach(fig_5_35):
     """Fig. 5.35: in a 20 kt tailwind "the net effect is a SEL_av reduction to 80.3 dB" (from 82.6).
 
-    Ours (440 ft plane): 96.95 dBA calm -> 98.73 dBA: not reduced.
+    Ours rises, nearly all of it through the spheres
+    (test_strategy_2_changes_sel_av_through_the_spheres_alone). 20 kt less airspeed moves every
+    state: the 73 kt descent before the deceleration is quieter than the calm 93 kt one, but the
+    deceleration, the terminal part, sweeps to low mu at high alpha_TPP, across our low-speed P_av
+    ridge, and is the louder. The seed's account has the same two effects, the
+    constant-speed part quieter and the terminal part louder "because of low effective advance
+    ratios", netting -2.3 dB. The expected failure's reason prints our SEL_av.
     """
-    assert fig_5_35[-20.0] < fig_5_35[0.0], fig_5_35
+    if not fig_5_35[-20.0] < fig_5_35[0.0]:
+        pytest.xfail(f"ours (440 ft plane): SEL_av {fig_5_35[0.0]:.2f} dBA calm -> {fig_5_35[-20.0]:.2f} dBA in the "
+                     "20 kt tailwind")
