@@ -5,14 +5,21 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
+from ._validation import check_number
 
-def as_float_arrays(*values):
+
+def as_float_arrays(*values, names: tuple[str, ...] = ()):
     """Cast `values` to JAX arrays of the one floating dtype JAX's standard promotion gives them.
+
+    `names`, one per value where given, name them in the `TypeError` a non-number gets
+    (`check_number`); without them a non-number fails inside JAX's own conversion.
 
     Python scalars are weakly typed, so a default like `sound_speed_ft_s=1125.0` keeps a float32
     problem in float32; integers become the default float. Promoting here, once and on purpose,
     lets the kernels run under `jax_numpy_dtype_promotion="strict"`.
     """
+    for name, value in zip(names, values):
+        check_number(name, value)
     with jax.numpy_dtype_promotion("standard"):
         dtype = jnp.result_type(*values)
     if not jnp.issubdtype(dtype, jnp.floating):

@@ -122,7 +122,8 @@ def absorption_db_per_ft(
     **Returns:** the attenuation coefficient, dB/ft, broadcast over the arguments.
     """
     freq_hz, temperature_c, relative_humidity, pressure_kpa = as_float_arrays(
-        freq_hz, temperature_c, relative_humidity, pressure_kpa
+        freq_hz, temperature_c, relative_humidity, pressure_kpa,
+        names=("freq_hz", "temperature_c", "relative_humidity", "pressure_kpa"),
     )
     freq_hz = check_range("freq_hz", freq_hz, 0.0, None, lower_inclusive=False, units="Hz")
     temperature_c, relative_humidity, pressure_kpa = _checked_conditions(

@@ -29,7 +29,6 @@ from .. import __version__, ground, spheres, trajectory, units
 from .._validation import check_choice
 from ..atmosphere import absorption_db_per_ft
 from ..plot import sel_contour_map, sla_time_histories
-from ..spheres._small import SMALL_AIRCRAFT
 from . import _args, _files, _spec, _trajectory
 
 MAP_EXAMPLE = (
@@ -342,7 +341,7 @@ def database(path: pathlib.Path | None, aircraft_name: str):
             )
         print(f"ran      sphere database: {path} ({_describe_db(db)})")
         return db
-    if aircraft_name != SMALL_AIRCRAFT:
+    if aircraft_name != spheres.SMALL_AIRCRAFT:
         raise ValueError(
             f"the spec flies the {aircraft_name}, and without --db only the small AH-1 database is available: "
             "give --db DB.nc (qsam spheres build)"

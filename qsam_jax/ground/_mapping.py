@@ -27,7 +27,7 @@ from .. import units
 from .._arrays import split_evenly
 from .._validation import check_choice, check_range, is_concrete
 from ..atmosphere import absorption_db_per_ft
-from ..spheres import EnergyTable
+from ..spheres import EnergyTable, SphereDatabase
 from ..trajectory import Trajectory
 from ..units import energy_to_db
 from ._checks import (
@@ -183,6 +183,8 @@ def map_noise(
     """
     check_choice("weighting", weighting, WEIGHTINGS)
     check_choice("exposure", exposure, EXPOSURES)
+    if not isinstance(db, SphereDatabase):
+        raise TypeError(f"db = {db!r} is not a qsam_jax.spheres.SphereDatabase (qs.spheres.load(path), small_database())")
     if not isinstance(traj, Trajectory):
         raise TypeError(f"traj = {traj!r} is not a qsam_jax.trajectory.Trajectory")
     if not isinstance(obs, AbstractObservers):

@@ -36,12 +36,13 @@ from ._database import SphereDatabase, load
 from ._energy_table import EnergyTable
 from ._schema import GRID_AXES, SCHEMA_VERSION
 from ._select import METHODS
-from ._small import SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small_database, small_database_path
+from ._small import SMALL_AIRCRAFT, SMALL_ALPHA_TPP_DEG, SMALL_MODEL, SMALL_MU, cache_dir, small_database, small_database_path
 
 __all__ = [
     "GRID_AXES",
     "MAX_SPHERES",
     "METHODS",
+    "SMALL_AIRCRAFT",
     "SMALL_ALPHA_TPP_DEG",
     "SMALL_MODEL",
     "SMALL_MU",
