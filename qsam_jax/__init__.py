@@ -12,7 +12,7 @@ from . import aircraft, atmosphere, performance, trajectory, units
 
 __version__ = "0.1.0"
 
-_LAZY = ("plot", "source", "spheres", "ground", "cli")  # matplotlib and the source model load only when asked for
+_LAZY = ("plot", "source", "spheres", "ground", "optimize", "cli")  # matplotlib and the source model load only when asked for
 
 
 def __getattr__(name):

@@ -1,0 +1,76 @@
+"""Natural cubic splines as cardinal weights: the value at a query is a fixed linear combination of the data.
+
+The second derivatives of a natural cubic spline through (t_j, y_j) are linear in y, M = S y
+(S from the tridiagonal system with M_0 = M_{n-1} = 0), so the spline's value at q is w(q) . y
+with w(q) a row of weights that depends on the knots and q only. Interpolating a table along
+several axes is then one contraction of the table with one weight row per axis (C2 in each
+query, so a gradient method sees no kinks), and the weights of a fixed set of knots are
+computed once.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, ArrayLike, Float
+
+
+def _second_derivative_matrix(knots: np.ndarray) -> np.ndarray:
+    """S (n, n) with M = S y the natural spline's second derivatives at the knots."""
+    n = knots.size
+    s = np.zeros((n, n))
+    if n < 3:
+        return s  # one knot: a constant; two: a straight line
+    h = np.diff(knots)
+    a = np.zeros((n - 2, n - 2))
+    b = np.zeros((n - 2, n))
+    for i in range(1, n - 1):
+        r = i - 1
+        a[r, r] = (h[i - 1] + h[i]) / 3.0
+        if r > 0:
+            a[r, r - 1] = h[i - 1] / 6.0
+        if r < n - 3:
+            a[r, r + 1] = h[i] / 6.0
+        b[r, i - 1] = 1.0 / h[i - 1]
+        b[r, i] = -1.0 / h[i - 1] - 1.0 / h[i]
+        b[r, i + 1] = 1.0 / h[i]
+    s[1:-1] = np.linalg.solve(a, b)
+    return s
+
+
+class NaturalSpline(eqx.Module):
+    """Cardinal weights of the natural cubic spline on strictly increasing `knots`.
+
+    `weights(q)` (n,) is the row w(q) with spline(q) = w(q) . y for any data y on the knots;
+    queries outside [knots[0], knots[-1]] are clamped onto it (the spline is held at its end
+    values there, with a zero derivative).
+    """
+
+    knots: Float[Array, " n"]
+    second_derivatives: Float[Array, "n n"]
+
+    def __init__(self, knots: ArrayLike):
+        knots_np = np.asarray(knots, dtype=float)
+        if knots_np.ndim != 1 or knots_np.size < 1 or np.any(np.diff(knots_np) <= 0):
+            raise ValueError(f"knots = {knots_np!r} must be a non-empty, strictly increasing 1-D array")
+        self.knots = jnp.asarray(knots_np)
+        self.second_derivatives = jnp.asarray(_second_derivative_matrix(knots_np))
+
+    def weights(self, q: Float[ArrayLike, ""]) -> Float[Array, " n"]:
+        t = self.knots
+        n = t.shape[0]
+        if n == 1:
+            return jnp.ones(1, dtype=t.dtype)
+        q = jnp.clip(jnp.asarray(q, dtype=t.dtype), t[0], t[-1])
+        j = jnp.clip(jnp.searchsorted(t, q, side="right") - 1, 0, n - 2)
+        h = t[j + 1] - t[j]
+        b = (q - t[j]) / h
+        a = 1.0 - b
+        eye = jnp.eye(n, dtype=t.dtype)
+        s = self.second_derivatives
+        return a * eye[j] + b * eye[j + 1] + (h**2 / 6.0) * ((a**3 - a) * s[j] + (b**3 - b) * s[j + 1])
+
+    def __call__(self, q: Float[ArrayLike, ""], y: Float[ArrayLike, " n *rest"]) -> Float[Array, " *rest"]:
+        """The spline through `y` (leading axis on the knots) at `q`."""
+        return jnp.tensordot(self.weights(q), jnp.asarray(y, dtype=self.knots.dtype), axes=1)
