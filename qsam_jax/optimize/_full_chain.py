@@ -53,7 +53,7 @@ from ..trajectory import Segment
 
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
 _NODES, _WEIGHTS = (_NODES + 1.0) / 2.0, _WEIGHTS / 2.0
-# The builder refuses |gamma| >= 30 deg; a trial point beyond is flown at this bound (continuation).
+# The builder refuses |gamma| >= 30 deg; a trial point beyond is flown at this angle (continuation).
 _GAMMA_LIMIT = units.deg_to_rad(29.0)
 _COUNT_MARGIN = 0.25
 _COUNT_EXTRA = 2
@@ -120,8 +120,12 @@ class _Legs(eqx.Module):
 def _legs(design, wind_kt, strategy, speed_scale=1.0) -> _Legs:
     x, z, v, _ = _arrays(design)
     v = v * speed_scale
-    length = x[:-1] - x[1:]
-    gamma = jnp.clip(jnp.arctan2(z[1:] - z[:-1], length), -_GAMMA_LIMIT, _GAMMA_LIMIT)
+    rise = z[1:] - z[:-1]
+    # Continuation past the builder's |gamma| < 30 deg: a steeper segment is flown at 29 deg over a
+    # longer horizontal length, so every waypoint's height (within the bounds) is kept and the
+    # track upstream only shifts in x.
+    length = jnp.maximum(x[:-1] - x[1:], jnp.abs(rise) / jnp.tan(_GAMMA_LIMIT))
+    gamma = jnp.arctan2(rise, length)
     path = length / jnp.cos(gamma)
     wind = units.kt_to_ft_s(jnp.asarray(wind_kt, dtype=float))
     duration = path / _mean_groundspeed(v[:-1], v[1:], gamma, wind, strategy)
@@ -191,9 +195,10 @@ def full_chain_trajectory(
 
     `element_counts=None` takes exactly the elements a concrete design needs; under `jit`/`grad`
     give them (`full_chain_element_counts`). A design too slow for its `element_counts` is flown
-    with all its speeds scaled up until it fits, and a |gamma| beyond 29 deg at 29 deg (the
-    continuation that keeps an optimiser's trial points finite; `full_chain_constraints`
-    penalises both).
+    with all its speeds scaled up until it fits, and a segment steeper than 29 deg at 29 deg
+    over a longer horizontal length (the heights kept, the track upstream shifted in x): the
+    continuation that keeps an optimiser's trial points finite (`full_chain_constraints` and
+    `minimize_noise`'s gamma limit penalise both).
     """
     check_choice("strategy", strategy, trajectory.STRATEGIES)
     _check_design(design)
