@@ -20,9 +20,12 @@ dissertation's figures, with units.
 - `sla_time_histories`: SLA time histories at chosen observers (Fig. 5.9).
 - `sel_av_contours`: SEL_av over (mu, R/S) and (mu, gamma) (Fig. 5.16).
 - `sel_av_against_wind`: SEL_av against wind speed (Fig. 5.28, 5.32).
+- `waypoint_profiles`: waypoint trajectories z(x), V(x) and their objective per start (Fig. D.4, D.5).
+- `optimization_convergence`: an optimiser's objective and constraint violation per update.
 """
 
 from ._ground import nearest_observers, sel_av_against_wind, sel_av_contours, sel_contour_map, sla_time_histories
+from ._optimize import optimization_convergence, waypoint_profiles
 from ._maneuvers import maneuver_simulation, trim_sweep
 from ._performance import effective_inflow_angle_map
 from ._spheres import (
@@ -48,6 +51,7 @@ __all__ = [
     "maneuver_history",
     "maneuver_simulation",
     "nearest_observers",
+    "optimization_convergence",
     "sel_av_against_wind",
     "sel_av_contours",
     "sel_contour_map",
@@ -56,6 +60,7 @@ __all__ = [
     "sphere_maps",
     "trajectory_profile",
     "trim_sweep",
+    "waypoint_profiles",
     "wind_strategy1_parameters",
     "wind_strategy2_parameters",
     "zero_effective_inflow_alpha",
