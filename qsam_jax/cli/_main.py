@@ -9,7 +9,7 @@ import sys
 import jax
 
 from .. import __version__
-from . import _demo, _map, _pending, _spheres, _state, _trajectory
+from . import _demo, _map, _optimize, _pending, _spheres, _state, _trajectory
 from . import _simulate
 
 # CPU-PERFORMANCE-NOTES.md: XLA's YNNPACK fusion made our all-pairs reductions 5-7x slower.
@@ -53,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     _spheres.add_parser(subparsers)
     _map.add_parser(subparsers)
     _simulate.add_parser(subparsers)
-    _pending.add_parsers(subparsers)
+    _optimize.add_parser(subparsers)  # the one command _pending listed
     return parser
 
 
