@@ -16,13 +16,19 @@ from ._full_chain import (
     capacity_constraints, full_chain_constraints, full_chain_element_counts, full_chain_objective,
     full_chain_trajectory, grid_constraints, segment_durations, waypoint_segments, waypoints_of,
 )
-from ._minimize import CONSTRAINT_TOL, Bounds, OptimizationResult, minimize_noise
+from ._full_chain_minimize import chapter5_start, minimize_full_chain
+from ._minimize import CONSTRAINT_TOL, Bounds, OptimizationResult, continuation, minimize_noise
 from ._models import AbstractGroundNoiseModel, SemiEmpiricalModel, TableModel, bvi_trend_db, height_law_db
+from ._table import DEFAULT_PLANE, element_trajectory, ground_average_table, steady_flight_path_angle
 from ._objective import SemiEmpiricalObjective, semi_empirical_objective
+from ._study import SEED_FIG_D4_DB, AppendixDStudy, appendix_d_study, classify
 from ._waypoints import Waypoints, insert_waypoint, straight_waypoints
 
 __all__ = [
     "CONSTRAINT_TOL",
+    "DEFAULT_PLANE",
+    "SEED_FIG_D4_DB",
+    "AppendixDStudy",
     "AbstractGroundNoiseModel",
     "Bounds",
     "OptimizationResult",
@@ -30,11 +36,17 @@ __all__ = [
     "SemiEmpiricalObjective",
     "TableModel",
     "Waypoints",
+    "appendix_d_study",
     "bvi_trend_db",
+    "classify",
+    "continuation",
+    "element_trajectory",
+    "ground_average_table",
     "height_law_db",
     "insert_waypoint",
     "minimize_noise",
     "semi_empirical_objective",
+    "steady_flight_path_angle",
     "straight_waypoints",
     "capacity_constraints",
     "full_chain_constraints",
@@ -45,4 +57,6 @@ __all__ = [
     "segment_durations",
     "waypoint_segments",
     "waypoints_of",
+    "chapter5_start",
+    "minimize_full_chain",
 ]

@@ -29,7 +29,7 @@ import xarray as xr
 from jaxtyping import Array, Float
 
 from .. import units
-from ._waypoints import Waypoints
+from ._waypoints import Waypoints, insert_waypoint
 
 _FIELDS = ("x_ft", "z_ft", "airspeed_ft_s", "flat_plate_area_ft2")
 # A start coordinate on a bound is moved this fraction of the range inward: on the bound the
@@ -519,3 +519,46 @@ def minimize_noise(
         n_steps=jnp.asarray(np.asarray(h_steps).sum(axis=-1)), message=messages if batched else messages[0],
         history=history,
     )
+
+
+def continuation(
+    objective: Callable[[Waypoints], Array],
+    start: Waypoints,
+    max_segments: int,
+    *,
+    contributions: Callable[[Waypoints], Array] | None = None,
+    **options,
+) -> tuple[OptimizationResult, ...]:
+    """The Appendix-D continuation: optimise `start`, then insert a waypoint at the middle of the
+    segment with the largest contribution to F and re-optimise, n -> n + 1, up to `max_segments`.
+
+    - `contributions`: each segment's share of F (a callable `Waypoints -> (n,)`, any monotone
+      scale); default `objective.contributions` where the objective has it (as
+      `SemiEmpiricalObjective` does), else the segments' durations.
+    - `start`: one trajectory, or a batch of starts (each stage then continues from the best).
+    - `options` go to `minimize_noise` (not `fixed`: the number of points changes; the
+      boundary points are held).
+
+    Returns the result of every stage, from `start`'s number of segments to `max_segments`.
+    The inserted point leaves the trajectory unchanged, so no stage ends above the one before
+    except where the solver fails (each stage starts from the previous optimum).
+    """
+    if "fixed" in options:
+        raise ValueError("fixed: continuation changes the number of waypoints; the boundary points are held, all else free")
+    if not isinstance(start, Waypoints):
+        raise TypeError(f"start = {start!r} is not a qsam_jax.optimize.Waypoints")
+    if not isinstance(max_segments, (int, np.integer)) or max_segments < start.n_segments:
+        raise ValueError(f"max_segments = {max_segments!r} must be an integer >= the start's {start.n_segments} segments")
+    if contributions is None:
+        contributions = getattr(objective, "contributions", None) or (lambda wp: wp.duration_s)
+
+    results = []
+    current = start
+    while True:
+        result = minimize_noise(objective, current, **options)
+        results.append(result)
+        best = result.best()
+        if best.waypoints.n_segments >= max_segments:
+            return tuple(results)
+        share = np.asarray(contributions(best.waypoints))
+        current = insert_waypoint(best.waypoints, int(np.argmax(share)))

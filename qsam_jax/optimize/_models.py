@@ -80,18 +80,12 @@ class TableModel(AbstractGroundNoiseModel):
             aircraft_name=str(table.attrs.get("aircraft_name", "")),
         )
 
-    def _one(self, z, mu, alpha):
+    def __call__(self, z_ft, mu, alpha_tpp):
+        z, mu, alpha = jnp.broadcast_arrays(*(jnp.asarray(a, dtype=float) for a in (z_ft, mu, alpha_tpp)))
         w_z = self.log_height.weights(jnp.log(z))
         w_mu = self.mu_spline.weights(mu)
         w_alpha = self.alpha_spline.weights(alpha)
-        return jnp.einsum("i,j,k,ijk->", w_z, w_mu, w_alpha, self.level_db)
-
-    def __call__(self, z_ft, mu, alpha_tpp):
-        z, mu, alpha = jnp.broadcast_arrays(*(jnp.asarray(a, dtype=float) for a in (z_ft, mu, alpha_tpp)))
-        fn = self._one
-        for _ in range(z.ndim):
-            fn = jax.vmap(fn)
-        return fn(z, mu, alpha)
+        return jnp.einsum("...i,...j,...k,ijk->...", w_z, w_mu, w_alpha, self.level_db)
 
 
 def bvi_trend_db(alpha_tpp, mu, spl_o_db, i21, i22, alpha_tpp0_eff):
@@ -105,7 +99,9 @@ def bvi_trend_db(alpha_tpp, mu, spl_o_db, i21, i22, alpha_tpp0_eff):
 def height_law_db(z_ft, reference_height_ft, coefficients):
     """Delta SPL(z, z_o) = sum_k c_k ln(z / z_o)^k (eq D.4's height law, our polynomial form)."""
     s = jnp.log(jnp.asarray(z_ft, dtype=float) / reference_height_ft)
-    return sum(c * s ** (k + 1) for k, c in enumerate(jnp.unstack(coefficients)))
+    coefficients = jnp.asarray(coefficients, dtype=s.dtype)
+    powers = s[..., None] ** jnp.arange(1, coefficients.shape[0] + 1, dtype=s.dtype)
+    return powers @ coefficients
 
 
 def _initial_guess(alpha, level, mu):
@@ -192,22 +188,16 @@ class SemiEmpiricalModel(AbstractGroundNoiseModel):
             raise TypeError(f"unexpected keyword arguments {sorted(diagnostics)}")
 
     def parameters(self, mu: ArrayLike):
-        """(SPL_o, I_2,1, I_2,2, alpha_TPP,0,eff) at advance ratio `mu` (a scalar)."""
+        """(SPL_o, I_2,1, I_2,2, alpha_TPP,0,eff) at advance ratio `mu` (any shape)."""
         w = self.mu_spline.weights(mu)
         return (w @ self.spl_o_db, jnp.maximum(w @ self.i21, 0.0), jnp.maximum(w @ self.i22, 0.0),
                 w @ self.alpha_tpp0_eff)
 
-    def _one(self, z, mu, alpha):
+    def __call__(self, z_ft, mu, alpha_tpp):
+        z, mu, alpha = jnp.broadcast_arrays(*(jnp.asarray(a, dtype=float) for a in (z_ft, mu, alpha_tpp)))
         spl_o, i21, i22, alpha0 = self.parameters(mu)
         return bvi_trend_db(alpha, mu, spl_o, i21, i22, alpha0) + height_law_db(
             z, self.reference_height_ft, self.height_coefficients)
-
-    def __call__(self, z_ft, mu, alpha_tpp):
-        z, mu, alpha = jnp.broadcast_arrays(*(jnp.asarray(a, dtype=float) for a in (z_ft, mu, alpha_tpp)))
-        fn = self._one
-        for _ in range(z.ndim):
-            fn = jax.vmap(fn)
-        return fn(z, mu, alpha)
 
     @classmethod
     def fit(cls, table: xr.DataArray, *, reference_height_ft: float | None = None) -> "SemiEmpiricalModel":

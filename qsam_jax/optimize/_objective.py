@@ -35,8 +35,21 @@ def _check_quadrature(n_quadrature) -> int:
     return int(n_quadrature)
 
 
+@eqx.filter_jit
 def _log_segment_exposures(model, ac, wp: Waypoints, n_quadrature: int) -> Float[Array, " s"]:
     """ln of each segment's integral of 10^(SPL_av/10) dt / T_o (one trajectory, no batch axis)."""
+    # A non-finite or non-physical iterate (an optimiser's trial point) gives F = NaN, which
+    # `minimize_noise` reports, rather than a run-time refusal inside quasi_static that would end
+    # the whole (batched) solve: the state is computed at a safe stand-in and masked.
+    leaves = [wp.x_ft, wp.z_ft, wp.airspeed_ft_s] + ([] if wp.flat_plate_area_ft2 is None else [wp.flat_plate_area_ft2])
+    bad = ~jnp.all(jnp.stack([jnp.all(jnp.isfinite(a)) for a in leaves]))
+    bad = bad | jnp.any(wp.horizontal_length_ft <= 0) | jnp.any(wp.airspeed_ft_s <= 0) | jnp.any(wp.z_ft <= 0)
+    if wp.flat_plate_area_ft2 is not None:
+        bad = bad | jnp.any(wp.flat_plate_area_ft2 < 0)
+    n = wp.x_ft.shape[-1]
+    stand_in = Waypoints(jnp.linspace(float(n), 0.0, n), jnp.ones(n), jnp.ones(n),
+                         None if wp.flat_plate_area_ft2 is None else jnp.zeros(n - 1))
+    wp = jax.tree.map(lambda a, b: jnp.where(bad, b, a), wp, stand_in)
     nodes, weights = np.polynomial.legendre.leggauss(n_quadrature)
     tau = jnp.asarray(0.5 * (nodes + 1.0))  # fraction of the segment flown, (q,)
     half = jnp.asarray(0.5 * weights)
@@ -51,7 +64,7 @@ def _log_segment_exposures(model, ac, wp: Waypoints, n_quadrature: int) -> Float
     spl = model(z_q, state.mu, state.alpha_tpp)
     # dt = ds / V: each node's share of the segment's path length over its speed.
     log_dt = jnp.log(half * wp.path_length_ft[:, None] / v_q / REFERENCE_DURATION_S)
-    return jax.nn.logsumexp(spl / units.DB_PER_NEPER_ENERGY + log_dt, axis=-1)
+    return jnp.where(bad, jnp.nan, jax.nn.logsumexp(spl / units.DB_PER_NEPER_ENERGY + log_dt, axis=-1))
 
 
 class SemiEmpiricalObjective(eqx.Module):

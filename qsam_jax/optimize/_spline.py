@@ -57,20 +57,25 @@ class NaturalSpline(eqx.Module):
         self.knots = jnp.asarray(knots_np)
         self.second_derivatives = jnp.asarray(_second_derivative_matrix(knots_np))
 
-    def weights(self, q: Float[ArrayLike, ""]) -> Float[Array, " n"]:
+    def weights(self, q: Float[ArrayLike, "*b"]) -> Float[Array, "*b n"]:
         t = self.knots
         n = t.shape[0]
+        q = jnp.asarray(q, dtype=t.dtype)
         if n == 1:
-            return jnp.ones(1, dtype=t.dtype)
-        q = jnp.clip(jnp.asarray(q, dtype=t.dtype), t[0], t[-1])
-        j = jnp.clip(jnp.searchsorted(t, q, side="right") - 1, 0, n - 2)
+            return jnp.ones((*q.shape, 1), dtype=t.dtype)
+        q = jnp.clip(q, t[0], t[-1])
+        # The interval: a count of interior knots at or below q (cheaper to compile than a search).
+        j = jnp.sum((q[..., None] >= t[1:-1]).astype(jnp.int32), axis=-1)
         h = t[j + 1] - t[j]
         b = (q - t[j]) / h
         a = 1.0 - b
-        eye = jnp.eye(n, dtype=t.dtype)
+        k = jnp.arange(n)
         s = self.second_derivatives
-        return a * eye[j] + b * eye[j + 1] + (h**2 / 6.0) * ((a**3 - a) * s[j] + (b**3 - b) * s[j + 1])
+        c_a, c_b = (h**2 / 6.0) * (a**3 - a), (h**2 / 6.0) * (b**3 - b)
+        return (jnp.where(k == j[..., None], a[..., None], 0.0) + jnp.where(k == j[..., None] + 1, b[..., None], 0.0)
+                + c_a[..., None] * s[j] + c_b[..., None] * s[j + 1])
 
     def __call__(self, q: Float[ArrayLike, ""], y: Float[ArrayLike, " n *rest"]) -> Float[Array, " *rest"]:
-        """The spline through `y` (leading axis on the knots) at `q`."""
+        """The spline through `y` (leading axis on the knots) at `q` (any shape: the result has q's
+        shape followed by y's trailing ones)."""
         return jnp.tensordot(self.weights(q), jnp.asarray(y, dtype=self.knots.dtype), axes=1)
