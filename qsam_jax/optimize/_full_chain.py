@@ -25,9 +25,9 @@ builder takes it as `element_counts` (elements per segment) and gives surplus el
 duration and weight (`valid=False`). `full_chain_element_counts` sizes them from a concrete
 design with a margin (default 25 % + 2 elements a segment): the optimiser's steps stay inside
 those counts through `full_chain_constraints` (each segment's duration within its elements'
-revolutions, g <= 0), and a trial point outside them is flown with all speeds scaled up until
-it fits (a continuation; identity on feasible designs), so the optimiser sees a finite,
-penalised value and never a run-time error. Surplus elements cost as much mapping as real
+revolutions, g <= 0), and a trial point outside them is flown faster (speeds scaled by at most
+1.5) and then shrunk about its end point until it fits (a continuation; the identity on
+feasible designs), so the optimiser sees a finite, penalised value and never a run-time error. Surplus elements cost as much mapping as real
 ones: the margin is the price of a fixed compilation.
 
 **The database's grid.** Every control point's (mu, alpha_TPP) must lie in the sphere
@@ -117,9 +117,11 @@ class _Legs(eqx.Module):
     duration_s: Float[Array, " n"]
 
 
-def _legs(design, wind_kt, strategy, speed_scale=1.0) -> _Legs:
-    x, z, v, _ = _arrays(design)
-    v = v * speed_scale
+def _legs(design, wind_kt, strategy) -> _Legs:
+    return _legs_of(*_arrays(design)[:3], wind_kt, strategy)
+
+
+def _legs_of(x, z, v, wind_kt, strategy) -> _Legs:
     rise = z[1:] - z[:-1]
     # Continuation past the builder's |gamma| < 30 deg: a steeper segment is flown at 29 deg over a
     # longer horizontal length, so every waypoint's height (within the bounds) is kept and the
@@ -176,10 +178,26 @@ def full_chain_element_counts(
     return tuple(int(np.ceil((1.0 + margin) * d / period)) + int(extra) for d in durations)
 
 
-def _speed_scale(legs: _Legs, counts, period) -> Float[Array, ""]:
-    """1 where every segment fits its elements, else the speed factor that makes the longest fit."""
-    capacity = jnp.asarray(counts, dtype=legs.duration_s.dtype) * period
-    return jnp.maximum(1.0, jnp.max(legs.duration_s / (capacity * (1.0 - 1e-6))))
+_MAX_SPEED_SCALE = 1.5
+
+
+def _fitted(design, counts, period, wind_kt, strategy):
+    """(x, z, V, legs) of `design`, squeezed where a segment lasts longer than its elements allow.
+
+    The identity on designs that fit. Otherwise (an optimiser's trial point) every speed is scaled
+    up by at most 1.5 and then, if still too long, the whole track is shrunk about its end point
+    (x and z offsets alike, so every gamma is kept and every height stays between the end's and
+    the design's): the longest segment then fits its elements exactly.
+    """
+    x, z, v, _ = _arrays(design)
+    capacity = jnp.asarray(counts, dtype=x.dtype) * period * (1.0 - 1e-6)
+    legs = _legs_of(x, z, v, wind_kt, strategy)
+    speed_scale = jnp.clip(jnp.max(legs.duration_s / capacity), 1.0, _MAX_SPEED_SCALE)
+    v = v * speed_scale
+    legs = _legs_of(x, z, v, wind_kt, strategy)
+    shrink = jnp.maximum(1.0, jnp.max(legs.duration_s / capacity))
+    x, z = x[-1] + (x - x[-1]) / shrink, z[-1] + (z - z[-1]) / shrink
+    return x, z, v, _legs_of(x, z, v, wind_kt, strategy)
 
 
 def full_chain_trajectory(
@@ -195,7 +213,8 @@ def full_chain_trajectory(
 
     `element_counts=None` takes exactly the elements a concrete design needs; under `jit`/`grad`
     give them (`full_chain_element_counts`). A design too slow for its `element_counts` is flown
-    with all its speeds scaled up until it fits, and a segment steeper than 29 deg at 29 deg
+    faster (at most 1.5x) and then shrunk about its end until it fits, and a segment steeper
+    than 29 deg at 29 deg
     over a longer horizontal length (the heights kept, the track upstream shifted in x): the
     continuation that keeps an optimiser's trial points finite (`full_chain_constraints` and
     `minimize_noise`'s gamma limit penalise both).
@@ -203,22 +222,21 @@ def full_chain_trajectory(
     check_choice("strategy", strategy, trajectory.STRATEGIES)
     _check_design(design)
     x, z, v, _ = _arrays(design)
-    legs = _legs(design, wind_kt, strategy)
-    scale = jnp.ones((), dtype=x.dtype)
-    if element_counts is not None:
+    if element_counts is None:
+        legs = _legs(design, wind_kt, strategy)
+    else:
         if len(element_counts) != x.size - 1:
             raise ValueError(
                 f"element_counts = {tuple(element_counts)!r} has {len(element_counts)} entries; the design has "
                 f"{x.size - 1} segments"
             )
-        scale = _speed_scale(legs, element_counts, ac.revolution_period_s)
-        legs = _legs(design, wind_kt, strategy, scale)
+        x, z, v, legs = _fitted(design, element_counts, ac.revolution_period_s, wind_kt, strategy)
     return trajectory.build(
         ac,
         _segments(design, legs),
         end_x_ft=x[-1],
         end_z_ft=z[-1],
-        end_airspeed_kt=units.ft_s_to_kt(v[-1] * scale),
+        end_airspeed_kt=units.ft_s_to_kt(v[-1]),
         wind_kt=wind_kt,
         strategy=strategy,
         element_counts=element_counts,
@@ -275,22 +293,55 @@ def capacity_constraints(
     return durations / capacity - 1.0
 
 
-def full_chain_constraints(db, ac: Rotorcraft, element_counts, *, wind_kt=0.0, strategy: str = "airspeed"):
+class FullChainConstraints(eqx.Module):
     """`design -> g` (g <= 0 feasible) for `minimize_noise(..., constraints=...)`: the grid
-    (`grid_constraints`, 4 per segment) then the element counts (`capacity_constraints`, 1 per segment)."""
-    _check_aircraft(db, ac)
-    counts = tuple(int(n) for n in element_counts)
+    (`grid_constraints`, 4 per segment) then the element counts (`capacity_constraints`, 1 per
+    segment). A Module, so that the database enters a compiled solve as an argument rather than a
+    constant folded into it."""
 
-    def constraints(design) -> Float[Array, " m"]:
-        traj = full_chain_trajectory(ac, design, wind_kt=wind_kt, strategy=strategy, element_counts=counts)
-        return jnp.concatenate(
-            [
-                _grid_values(db, traj).reshape(-1),
-                capacity_constraints(ac, design, counts, wind_kt=wind_kt, strategy=strategy),
-            ]
+    db: object
+    ac: Rotorcraft
+    element_counts: tuple[int, ...] = eqx.field(static=True)
+    wind_kt: float = eqx.field(static=True, default=0.0)
+    strategy: str = eqx.field(static=True, default="airspeed")
+
+    def __call__(self, design) -> Float[Array, " m"]:
+        traj = full_chain_trajectory(
+            self.ac, design, wind_kt=self.wind_kt, strategy=self.strategy, element_counts=self.element_counts
         )
+        capacity = capacity_constraints(
+            self.ac, design, self.element_counts, wind_kt=self.wind_kt, strategy=self.strategy
+        )
+        return jnp.concatenate([_grid_values(self.db, traj).reshape(-1), capacity])
 
-    return constraints
+
+def full_chain_constraints(
+    db, ac: Rotorcraft, element_counts, *, wind_kt=0.0, strategy: str = "airspeed"
+) -> FullChainConstraints:
+    """The grid and element-count constraints of `design` as a callable (`FullChainConstraints`)."""
+    _check_aircraft(db, ac)
+    check_choice("strategy", strategy, trajectory.STRATEGIES)
+    return FullChainConstraints(db, ac, tuple(int(n) for n in element_counts), float(wind_kt), strategy)
+
+
+class FullChainObjective(eqx.Module):
+    """`design -> SEL_av` (dB), `full_chain_objective` with everything but the design fixed: what
+    `minimize_noise` takes. A Module, so that the database and the aircraft enter a compiled solve
+    as arguments (constants of that size would be folded by XLA for minutes)."""
+
+    db: object
+    ac: Rotorcraft
+    observers: ground.AbstractObservers
+    element_counts: tuple[int, ...] = eqx.field(static=True)
+    wind_kt: float = eqx.field(static=True, default=0.0)
+    strategy: str = eqx.field(static=True, default="airspeed")
+    map_options: tuple = eqx.field(static=True, default=())
+
+    def __call__(self, design) -> Float[Array, ""]:
+        return full_chain_objective(
+            self.db, self.ac, design, observers=self.observers, wind_kt=self.wind_kt, strategy=self.strategy,
+            element_counts=self.element_counts, **dict(self.map_options),
+        )
 
 
 def _refuse_outside_grid(db, traj: trajectory.Trajectory) -> None:

@@ -9,6 +9,7 @@ decelerating -6 deg approach of section 5.2.2 (93 -> 53 kt, Fig. 5.17) as waypoi
 
 from __future__ import annotations
 
+import equinox as eqx
 import jax.numpy as jnp
 
 from .. import ground, trajectory
@@ -16,10 +17,11 @@ from ..aircraft import Rotorcraft
 from ._full_chain import (
     _COUNT_MARGIN,
     _check_aircraft,
+    FullChainConstraints,
+    FullChainObjective,
     _refuse_outside_grid,
     full_chain_constraints,
     full_chain_element_counts,
-    full_chain_objective,
     full_chain_trajectory,
     waypoints_of,
 )
@@ -80,15 +82,17 @@ def minimize_full_chain(
     # Refuses a start that cannot be flown or leaves the grid, naming the segment, before anything compiles.
     _refuse_outside_grid(db, full_chain_trajectory(ac, start, wind_kt=wind_kt, strategy=strategy))
     counts = full_chain_element_counts(ac, start, wind_kt=wind_kt, strategy=strategy, margin=margin)
-    chain_constraints = full_chain_constraints(db, ac, counts, wind_kt=wind_kt, strategy=strategy)
+    chain = full_chain_constraints(db, ac, counts, wind_kt=wind_kt, strategy=strategy)
+    objective = FullChainObjective(db, ac, observers, counts, float(wind_kt), strategy, tuple(sorted(options.items())))
+    joined = chain if constraints is None else _Joined(constraints, chain)
+    return minimize_noise(objective, start, constraints=joined, **minimize_kwargs)
 
-    def objective(wp):
-        return full_chain_objective(
-            db, ac, wp, observers=observers, wind_kt=wind_kt, strategy=strategy, element_counts=counts, **options
-        )
 
-    def all_constraints(wp):
-        g = chain_constraints(wp)
-        return g if constraints is None else jnp.concatenate([jnp.reshape(constraints(wp), (-1,)), g])
+class _Joined(eqx.Module):
+    """The caller's constraints, then the chain's."""
 
-    return minimize_noise(objective, start, constraints=all_constraints, **minimize_kwargs)
+    first: object
+    second: FullChainConstraints
+
+    def __call__(self, design):
+        return jnp.concatenate([jnp.reshape(self.first(design), (-1,)), self.second(design)])

@@ -141,9 +141,10 @@ def test_gradient_matches_central_differences_in_a_headwind(db, chain):
         np.testing.assert_allclose(grad[i], fd, rtol=1e-5, atol=1e-9)
 
 
-def test_a_design_too_slow_for_its_elements_is_flown_faster_and_flagged(ah1, db, chain):
-    """Past the static `element_counts` the objective stays finite (all speeds scaled until the
-    longest segment fits) and the capacity constraint is positive; inside, it is negative."""
+def test_a_design_too_slow_for_its_elements_is_squeezed_into_them_and_flagged(ah1, db, chain):
+    """Past the static `element_counts` the objective stays finite: speeds are scaled up (at most
+    1.5x), then the track is shrunk about its end (every gamma kept) until the longest segment
+    fits; the capacity constraint is positive there, negative inside."""
     counts, leaves, rebuild, value_and_grad = chain
     wp = three_segments()
     slow = eqx.tree_at(lambda w: w.airspeed_ft_s, wp, 0.5 * wp.airspeed_ft_s)
@@ -152,9 +153,11 @@ def test_a_design_too_slow_for_its_elements_is_flown_faster_and_flagged(ah1, db,
     value, grad = value_and_grad(jax.flatten_util.ravel_pytree(slow)[0], jnp.asarray(0.0), db)
     assert np.isfinite(float(value)) and np.all(np.isfinite(grad))
     traj = opt.full_chain_trajectory(ah1, slow, element_counts=counts)
-    capacity = jnp.asarray(counts, dtype=float) * ah1.revolution_period_s
-    scale = float(jnp.max(opt.segment_durations(slow) / capacity))
-    np.testing.assert_allclose(traj.interfaces.airspeed_ft_s, slow.airspeed_ft_s * scale, rtol=1e-5)
+    np.testing.assert_allclose(traj.interfaces.airspeed_ft_s, 1.5 * slow.airspeed_ft_s, rtol=1e-9)
+    np.testing.assert_allclose(np.unique(np.asarray(traj.gamma)), np.unique(np.asarray(slow.gamma)), rtol=1e-9)
+    per_segment = np.bincount(np.asarray(traj.segment_index), weights=np.asarray(traj.duration_s))
+    assert np.all(per_segment <= np.asarray(counts) * float(ah1.revolution_period_s))
+    assert float(traj.interfaces.x_ft[0]) < float(slow.x_ft[0])  # shrunk toward the end point
 
 
 def test_grid_constraints_are_negative_inside_and_name_the_segment_outside(ah1, db, chain):
