@@ -13,8 +13,8 @@
 """
 
 from ._full_chain import (
-    capacity_constraints, full_chain_constraints, full_chain_element_counts, full_chain_objective,
-    full_chain_trajectory, grid_constraints, segment_durations, waypoint_segments, waypoints_of,
+    FullChainConstraints, FullChainObjective, capacity_constraints, full_chain_constraints, full_chain_element_counts,
+    full_chain_objective, full_chain_trajectory, grid_constraints, segment_durations, waypoint_segments, waypoints_of,
 )
 from ._full_chain_minimize import chapter5_start, minimize_full_chain
 from ._minimize import CONSTRAINT_TOL, Bounds, OptimizationResult, continuation, minimize_noise
@@ -48,6 +48,8 @@ __all__ = [
     "semi_empirical_objective",
     "steady_flight_path_angle",
     "straight_waypoints",
+    "FullChainConstraints",
+    "FullChainObjective",
     "capacity_constraints",
     "full_chain_constraints",
     "full_chain_element_counts",
