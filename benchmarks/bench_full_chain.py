@@ -19,6 +19,7 @@ import jax
 
 jax.config.update("jax_enable_x64", True)
 
+import equinox as eqx  # noqa: E402
 import jax.flatten_util  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -58,16 +59,14 @@ def main() -> None:
           f"(= {sum(counts)}, the start needs {opt.full_chain_trajectory(ac, start).n_control_points}); "
           f"{flat.size} design numbers")
 
-    def objective(x):
-        return opt.full_chain_objective(db, ac, rebuild(x), observers=plane, wind_kt=args.wind_kt,
-                                        element_counts=counts)
-
-    forward = jax.jit(objective)
-    gradient = jax.jit(jax.value_and_grad(objective))
-    f_first, f_time = _timed(lambda: forward(flat), args.repeat)
-    g_first, g_time = _timed(lambda: gradient(flat), args.repeat)
+    # The database is an argument of the compiled functions (a Module's leaves), not a constant.
+    objective = opt.FullChainObjective(db, ac, plane, counts, args.wind_kt)
+    forward = eqx.filter_jit(lambda f, x: f(rebuild(x)))
+    gradient = eqx.filter_jit(lambda f, x: jax.value_and_grad(lambda y: f(rebuild(y)))(x))
+    f_first, f_time = _timed(lambda: forward(objective, flat), args.repeat)
+    g_first, g_time = _timed(lambda: gradient(objective, flat), args.repeat)
     n_free = 3 * (start.x_ft.size - 2) + start.flat_plate_area_ft2.size  # minimize_noise's default free set
-    print(f"forward   {f_time:8.2f} s  (first call {f_first:.1f} s)  SEL_av = {float(forward(flat)):.2f} dBA")
+    print(f"forward   {f_time:8.2f} s  (first call {f_first:.1f} s)  SEL_av = {float(forward(objective, flat)):.2f} dBA")
     print(f"gradient  {g_time:8.2f} s  (first call {g_first:.1f} s)  ratio gradient / forward = {g_time / f_time:.2f}")
     print(f"central finite differences of the {n_free} free design variables: {2 * n_free} forwards = "
           f"{2 * n_free * f_time:.1f} s, {2 * n_free * f_time / g_time:.1f}x our gradient")
@@ -78,7 +77,7 @@ def main() -> None:
     jax.block_until_ready(result.value_db)
     wall = time.perf_counter() - began
     steps = int(result.n_steps)
-    before = float(forward(flat))
+    before = float(forward(objective, flat))
     print(f"optimisation: {steps} inner steps ({args.max_outer_steps} x <= {args.max_steps}), {wall:.1f} s "
           f"incl. compilation; SEL_av {before:.2f} -> {float(result.value_db):.2f} dBA "
           f"({before - float(result.value_db):.2f} dB lower); {result.message}; "

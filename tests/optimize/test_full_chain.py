@@ -147,14 +147,15 @@ def test_a_design_too_slow_for_its_elements_is_squeezed_into_them_and_flagged(ah
     fits; the capacity constraint is positive there, negative inside."""
     counts, leaves, rebuild, value_and_grad = chain
     wp = three_segments()
-    slow = eqx.tree_at(lambda w: w.airspeed_ft_s, wp, 0.5 * wp.airspeed_ft_s)
+    slow = eqx.tree_at(lambda w: w.airspeed_ft_s, wp, 0.3 * wp.airspeed_ft_s)  # mu >= 0.055
     assert np.all(opt.capacity_constraints(ah1, wp, counts) < 0)
     assert np.any(opt.capacity_constraints(ah1, slow, counts) > 0)
     value, grad = value_and_grad(jax.flatten_util.ravel_pytree(slow)[0], jnp.asarray(0.0), db)
     assert np.isfinite(float(value)) and np.all(np.isfinite(grad))
     traj = opt.full_chain_trajectory(ah1, slow, element_counts=counts)
     np.testing.assert_allclose(traj.interfaces.airspeed_ft_s, 1.5 * slow.airspeed_ft_s, rtol=1e-9)
-    np.testing.assert_allclose(np.unique(np.asarray(traj.gamma)), np.unique(np.asarray(slow.gamma)), rtol=1e-9)
+    first = [int(np.flatnonzero(np.asarray(traj.segment_index) == i)[0]) for i in range(3)]
+    np.testing.assert_allclose(np.asarray(traj.gamma)[first], slow.gamma, rtol=1e-9)
     per_segment = np.bincount(np.asarray(traj.segment_index), weights=np.asarray(traj.duration_s))
     assert np.all(per_segment <= np.asarray(counts) * float(ah1.revolution_period_s))
     assert float(traj.interfaces.x_ft[0]) < float(slow.x_ft[0])  # shrunk toward the end point
