@@ -12,11 +12,12 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from .. import ground, trajectory
+from .. import ground, trajectory, units
 from ..aircraft import Rotorcraft
 from ._full_chain import (
     _COUNT_MARGIN,
     _check_aircraft,
+    _legs,
     FullChainConstraints,
     FullChainObjective,
     _refuse_outside_grid,
@@ -62,7 +63,8 @@ def minimize_full_chain(
     step counts).
 
     The element counts are the start's plus `margin` (`full_chain_element_counts`); the grid and
-    element-count constraints join the caller's `constraints`. `map_options` go to
+    element-count constraints join the caller's `constraints`, and in wind the held speed's own
+    |dV/dt| <= `max_accel_g` too (`minimize_noise` bounds Appendix D's calm-air V dV/ds). `map_options` go to
     `ground.map_noise` (weighting, absorption, exposure, ...). Bad input (another aircraft than
     the database's, a start off the database's grid, ...) raises a `ValueError` before any
     solving; a solve that fails returns `converged=False` and says why.
@@ -84,6 +86,11 @@ def minimize_full_chain(
     counts = full_chain_element_counts(ac, start, wind_kt=wind_kt, strategy=strategy, margin=margin)
     chain = full_chain_constraints(db, ac, counts, wind_kt=wind_kt, strategy=strategy)
     objective = FullChainObjective(db, ac, observers, counts, float(wind_kt), strategy, tuple(sorted(options.items())))
+    if float(wind_kt) != 0.0:
+        # minimize_noise bounds the calm-air dV/dt of Appendix D (V dV/ds); in wind the held speed's
+        # rate differs (its durations run on the ground speed), so the limit is imposed on it too.
+        limit = float(minimize_kwargs.get("max_accel_g", 0.05)) * units.GRAVITY_FT_S2
+        chain = _Joined(_HeldAccel(limit, float(wind_kt), strategy), chain)
     joined = chain if constraints is None else _Joined(constraints, chain)
     return minimize_noise(objective, start, constraints=joined, **minimize_kwargs)
 
@@ -96,3 +103,14 @@ class _Joined(eqx.Module):
 
     def __call__(self, design):
         return jnp.concatenate([jnp.reshape(self.first(design), (-1,)), self.second(design)])
+
+
+class _HeldAccel(eqx.Module):
+    """|dV/dt| / a_max - 1 <= 0 of each segment's held speed, flown in the wind."""
+
+    limit_ft_s2: float = eqx.field(static=True)
+    wind_kt: float = eqx.field(static=True)
+    strategy: str = eqx.field(static=True)
+
+    def __call__(self, design):
+        return jnp.abs(_legs(design, self.wind_kt, self.strategy).decel_ft_s2) / self.limit_ft_s2 - 1.0
