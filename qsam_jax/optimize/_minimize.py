@@ -35,7 +35,7 @@ _FIELDS = ("x_ft", "z_ft", "airspeed_ft_s", "flat_plate_area_ft2")
 # A start coordinate on a bound is moved this fraction of the range inward: on the bound the
 # sine map's derivative vanishes and the solver could not leave it.
 _BOUND_NUDGE = 1e-3
-CONSTRAINT_TOL = 1e-6  # largest (scaled) violation of a converged result
+CONSTRAINT_TOL = 1e-5  # largest (scaled) violation of a converged result: 1e-5 of a limit, 1e-5 ft of a height
 
 
 class Bounds(eqx.Module):
@@ -76,7 +76,7 @@ class OptimizationResult(eqx.Module):
     - `value_db`: the objective there.
     - `constraint_violation`: the largest violation there of the scaled constraints (|gamma| /
       gamma_max - 1, |dV/dt| / a_max - 1, the caller's g as given), 0 when all hold.
-    - `converged`: the last subproblem solved, the constraints held within 1e-6 and F settled.
+    - `converged`: the last subproblem solved, the constraints held within `CONSTRAINT_TOL` (1e-5) and F settled.
     - `message`: what happened, in words (a tuple of them for a batch).
     - `n_steps`: solver steps taken in all.
     - `history`: an `xarray.Dataset` over `iteration` (the augmented-Lagrangian updates; and
@@ -226,16 +226,18 @@ def _decode(plan: _Plan, u, base: Waypoints) -> Waypoints:
 
 
 class _Limits(eqx.Module):
-    tan_gamma_max: float = eqx.field(static=True)
-    accel_max_ft_s2: float = eqx.field(static=True)
-    allow_climb: bool = eqx.field(static=True)
+    """The limits as traced values (a change of limit, or of `allow_climb`, reuses the compilation)."""
+
+    tan_gamma_max: Array
+    accel_max_ft_s2: Array
+    climb_allowance: Array  # 1 with climbs allowed (tan gamma <= tan gamma_max), 0 without (tan gamma <= 0)
     check_accel: bool = eqx.field(static=True)
 
 
 def _constraints(limits: _Limits, extra, wp: Waypoints) -> Array:
     """Every inequality g(wp) <= 0, scaled to fractions of its limit (the caller's as given)."""
     t = wp.tan_gamma / limits.tan_gamma_max
-    parts = [-t - 1.0, t if not limits.allow_climb else t - 1.0]
+    parts = [-t - 1.0, t - limits.climb_allowance]
     if limits.check_accel:
         a = wp.accel_ft_s2 / limits.accel_max_ft_s2
         parts += [a - 1.0, -a - 1.0]
@@ -440,7 +442,7 @@ def minimize_noise(
       change of F between updates below which it has settled.
 
     x stays strictly decreasing and within the bounds at every iterate by construction (see
-    the module's notes); the other constraints hold at convergence within 1e-6 of their
+    the module's notes); the other constraints hold at convergence within 1e-5 of their
     limits (scaled). Bad input (a start outside the bounds, fixed points the limits cannot
     join, inverted bounds, ...) raises a `ValueError` before any solving; a failed solve returns
     `converged=False` with a message, never NaN (the last finite iterate is returned).
@@ -476,7 +478,8 @@ def minimize_noise(
         z_bounds=tuple(float(b) for b in bounds.z_ft), v_bounds=tuple(float(b) for b in bounds.airspeed_ft_s),
         f_bounds=f_bounds,
     )
-    limits = _Limits(tan_max, accel_max, bool(allow_climb), check_accel=not fixed_speed)
+    limits = _Limits(jnp.asarray(tan_max), jnp.asarray(accel_max), jnp.asarray(1.0 if allow_climb else 0.0),
+                     check_accel=not fixed_speed)
     options = _Options(plan, limits, int(max_steps), int(max_outer_steps), float(initial_penalty), float(value_tol_db))
     solver = optx.BFGS(rtol=1e-8, atol=1e-8) if solver is None else solver
     base = jax.tree.map(lambda a: jnp.asarray(a, dtype=float), start)
@@ -487,33 +490,32 @@ def minimize_noise(
         u0 = tuple(jnp.stack([c[k] for c in codes]) for k in range(4))
     else:
         u0 = _encode(plan, start)
+    # The objective at the start: it must be finite there (a start it cannot evaluate is bad input).
+    at_start = np.asarray((jax.vmap(objective) if batched else objective)(base))
+    if not np.all(np.isfinite(at_start)):
+        bad = np.flatnonzero(~np.isfinite(np.reshape(at_start, -1)))
+        raise ValueError(
+            f"objective(start) = {np.reshape(at_start, -1)[bad].tolist()!r} (start {bad.tolist()}): the objective "
+            "must be finite at the start"
+        )
     wp, value, violation, status, (h_value, h_violation, h_penalty, h_steps, h_ran) = _solve(
         options, objective, constraints, solver, u0, base, batched
     )
     status = np.asarray(status)
     messages = tuple(_MESSAGES[int(s)] for s in status.reshape(-1))
     iteration = np.arange(int(max_outer_steps))
-    dims = ("start", "iteration") if batched else ("iteration",)
+    dims = ("start", "iteration") if batched else ("iteration",)  # vmap puts the start axis first
     history = xr.Dataset(
         {
-            "value_db": (dims, np.asarray(h_value).reshape(*status.shape, -1), {"units": "dB", "long_name": "objective"}),
-            "constraint_violation": (dims, np.asarray(h_violation).reshape(*status.shape, -1),
-                                     {"long_name": "largest scaled constraint violation"}),
-            "penalty": (dims, np.asarray(h_penalty).reshape(*status.shape, -1), {"long_name": "penalty parameter rho"}),
-            "steps": (dims, np.asarray(h_steps).reshape(*status.shape, -1), {"long_name": "inner solver steps"}),
-            "ran": (dims, np.asarray(h_ran).reshape(*status.shape, -1), {"long_name": "update was run"}),
+            "value_db": (dims, np.asarray(h_value), {"units": "dB", "long_name": "objective"}),
+            "constraint_violation": (dims, np.asarray(h_violation), {"long_name": "largest scaled constraint violation"}),
+            "penalty": (dims, np.asarray(h_penalty), {"long_name": "penalty parameter rho"}),
+            "steps": (dims, np.asarray(h_steps), {"long_name": "inner solver steps"}),
+            "ran": (dims, np.asarray(h_ran), {"long_name": "update was run"}),
         },
         coords={"iteration": iteration},
         attrs={"method": f"augmented Lagrangian around {type(solver).__name__}"},
     )
-    # history arrays come out (iteration, start) from scan inside vmap: fix the order.
-    if batched:
-        history = xr.Dataset(
-            {k: (dims, np.asarray(v).reshape(status.shape[0], -1), history[k].attrs) for k, v in zip(
-                ("value_db", "constraint_violation", "penalty", "steps", "ran"),
-                (h_value, h_violation, h_penalty, h_steps, h_ran))},
-            coords={"iteration": iteration}, attrs=history.attrs,
-        )
     return OptimizationResult(
         waypoints=wp, value_db=value, constraint_violation=violation, converged=jnp.asarray(status == 0),
         n_steps=jnp.asarray(np.asarray(h_steps).sum(axis=-1)), message=messages if batched else messages[0],

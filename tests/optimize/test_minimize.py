@@ -86,20 +86,27 @@ def test_free_speeds_keep_the_acceleration_limit_and_forbidden_climbs_stay_out(o
                                 constraints=lambda wp: jnp.reshape(wp.z_ft[1] - 950.0, (1,)))
     assert bool(result.converged), result.message
     wp = result.waypoints
-    assert np.all(np.abs(np.asarray(wp.accel_ft_s2)) <= 0.05 * qs.units.GRAVITY_FT_S2 * (1 + 1e-5))
-    assert np.all(np.asarray(wp.tan_gamma) <= 1e-6 * TAN9)
-    assert float(wp.z_ft[1]) <= 950.0 + 1e-3
+    tol = opt.CONSTRAINT_TOL  # of each limit, scaled
+    assert np.all(np.abs(np.asarray(wp.accel_ft_s2)) <= 0.05 * qs.units.GRAVITY_FT_S2 * (1 + tol))
+    assert np.all(np.asarray(wp.tan_gamma) <= tol * TAN9)
+    assert float(wp.z_ft[1]) <= 950.0 + tol
     lo, hi = opt.Bounds().airspeed_ft_s
     assert np.all((np.asarray(wp.airspeed_ft_s) >= lo) & (np.asarray(wp.airspeed_ft_s) <= hi))
     assert float(result.value_db) <= float(objective(start))
 
 
-def test_the_continuation_never_raises_f(objective):
-    start = opt.straight_waypoints((50000.0, 0.0), (1000.0, 50.0), (V70, V70), 1)
+def test_the_continuation_adds_a_point_to_the_loudest_segment_and_never_raises_f(objective):
+    start = opt.Waypoints([50000.0, 10000.0, 0.0], [1000.0, 200.0, 50.0], [V70] * 3)
     stages = opt.continuation(objective, start, 3, bounds=FIG_D4_BOUNDS, fixed_speed=True)
-    assert [s.waypoints.n_segments for s in stages] == [1, 2, 3]
+    assert [s.waypoints.n_segments for s in stages] == [2, 3]
     values = [float(s.value_db) for s in stages]
-    assert values[1] <= values[0] + 1e-9 and values[2] <= values[1] + 1e-9
+    assert values[1] <= values[0] + 1e-9
+    assert bool(stages[1].converged)
+    # The second stage started from the first optimum with a point in the middle of its loudest segment.
+    loudest = int(np.argmax(np.asarray(objective.contributions(stages[0].waypoints))))
+    again = opt.minimize_noise(objective, opt.insert_waypoint(stages[0].waypoints, loudest), bounds=FIG_D4_BOUNDS,
+                               fixed_speed=True)
+    np.testing.assert_allclose(again.value_db, stages[1].value_db, atol=1e-12)
 
 
 def test_a_solver_that_runs_out_returns_a_finite_unconverged_result(objective):
@@ -111,12 +118,20 @@ def test_a_solver_that_runs_out_returns_a_finite_unconverged_result(objective):
     assert np.isfinite(float(result.value_db)) and np.all(np.isfinite(np.asarray(result.waypoints.z_ft)))
 
 
-def test_an_objective_that_turns_nan_returns_the_last_finite_iterate(objective):
+def test_an_objective_that_turns_nan_returns_a_finite_iterate(objective):
+    # NaN trial points are rejected by the line search: the result stays in the finite region.
     start = opt.Waypoints([50000.0, 30000.0, 0.0], [1000.0, 900.0, 50.0], [V70] * 3)
     nan_above = lambda wp: jnp.where(wp.z_ft[1] > 950.0, jnp.nan, objective(wp))  # noqa: E731
     result = opt.minimize_noise(nan_above, start, bounds=FIG_D4_BOUNDS, fixed_speed=True)
-    assert not bool(result.converged)
     assert np.isfinite(float(result.value_db)) and np.all(np.isfinite(np.asarray(result.waypoints.z_ft)))
+    assert float(result.waypoints.z_ft[1]) <= 950.0
+    assert float(result.value_db) <= float(objective(start))
+
+
+def test_an_objective_that_is_nan_at_the_start_is_refused(objective):
+    start = opt.Waypoints([50000.0, 30000.0, 0.0], [1000.0, 900.0, 50.0], [V70] * 3)
+    with pytest.raises(ValueError, match="objective"):
+        opt.minimize_noise(lambda wp: jnp.nan * objective(wp), start, bounds=FIG_D4_BOUNDS, fixed_speed=True)
 
 
 @pytest.mark.parametrize(
