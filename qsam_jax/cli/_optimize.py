@@ -71,6 +71,7 @@ allow_climb = true
 [solver]                       # optional
 max_steps = 10                 # inner BFGS steps per augmented-Lagrangian update
 max_outer_steps = 5
+initial_penalty = 10.0         # the augmented Lagrangian's first penalty (dB per scaled violation^2)
 
 [plane]                        # optional: the observer plane (full chain; the seed's Fig. 5.8 plane)
 x_min_ft = 0.0
@@ -96,7 +97,7 @@ START_KEYS = ("x_ft", "z_ft", "airspeed_kt", "flat_plate_area_ft2")
 BOUNDS_KEYS = ("z_ft", "airspeed_kt", "flat_plate_area_ft2")
 CONSTRAINTS = {"max_gamma_deg": (float, 9.0), "max_accel_g": (float, 0.05), "fixed_speed": (bool, False),
                "allow_climb": (bool, True)}
-SOLVER = {"max_steps": (int, 10), "max_outer_steps": (int, 5)}
+SOLVER = {"max_steps": (int, 10), "max_outer_steps": (int, 5), "initial_penalty": (float, 10.0)}
 PLANE = {name: spec for name, spec in _map.PLANE.items() if name != "z_ft"}
 TABLE_KEYS = ("heights_ft", "mu", "alpha_tpp_deg", "spacing_ft")
 NOISE = {"weighting": (str, "A"), "exposure": (str, "arrival-spread"), "absorption": (bool, True)}
@@ -179,9 +180,11 @@ class OptimizeSpec:
         if not 0.0 < gamma < 30.0:
             raise _spec.SpecError(f"constraints.max_gamma_deg = {gamma!r} must be in (0, 30) deg")
         self.solver = _map._table_values(document.get("solver", {}), SOLVER, "solver")
-        for key, value in self.solver.items():
-            if value < 1:
-                raise _spec.SpecError(f"solver.{key} = {value!r} must be an integer >= 1")
+        for key in ("max_steps", "max_outer_steps"):
+            if self.solver[key] < 1:
+                raise _spec.SpecError(f"solver.{key} = {self.solver[key]!r} must be an integer >= 1")
+        if not self.solver["initial_penalty"] > 0:
+            raise _spec.SpecError(f"solver.initial_penalty = {self.solver['initial_penalty']!r} must be > 0")
         self.noise = _map._table_values(document.get("noise", {}), NOISE, "noise")
         for key, choices in (("weighting", ground.WEIGHTINGS), ("exposure", ground.EXPOSURES)):
             if self.noise[key] not in choices:
