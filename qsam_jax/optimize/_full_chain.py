@@ -304,6 +304,7 @@ class FullChainConstraints(eqx.Module):
     element_counts: tuple[int, ...] = eqx.field(static=True)
     wind_kt: float = eqx.field(static=True, default=0.0)
     strategy: str = eqx.field(static=True, default="airspeed")
+    grid_margin: float = eqx.field(static=True, default=0.0)
 
     def __call__(self, design) -> Float[Array, " m"]:
         traj = full_chain_trajectory(
@@ -312,16 +313,23 @@ class FullChainConstraints(eqx.Module):
         capacity = capacity_constraints(
             self.ac, design, self.element_counts, wind_kt=self.wind_kt, strategy=self.strategy
         )
-        return jnp.concatenate([_grid_values(self.db, traj).reshape(-1), capacity])
+        return jnp.concatenate([_grid_values(self.db, traj).reshape(-1) + self.grid_margin, capacity])
 
 
 def full_chain_constraints(
-    db, ac: Rotorcraft, element_counts, *, wind_kt=0.0, strategy: str = "airspeed"
+    db, ac: Rotorcraft, element_counts, *, wind_kt=0.0, strategy: str = "airspeed", grid_margin: float = 0.01
 ) -> FullChainConstraints:
-    """The grid and element-count constraints of `design` as a callable (`FullChainConstraints`)."""
+    """The grid and element-count constraints of `design` as a callable (`FullChainConstraints`).
+
+    `grid_margin` (a fraction of each grid span, default 1 %) keeps the states that far inside the
+    grid, so that an optimum meeting the constraints within the solver's tolerance lies inside it.
+    """
     _check_aircraft(db, ac)
     check_choice("strategy", strategy, trajectory.STRATEGIES)
-    return FullChainConstraints(db, ac, tuple(int(n) for n in element_counts), float(wind_kt), strategy)
+    if not 0.0 <= grid_margin < 0.5:
+        raise ValueError(f"grid_margin = {grid_margin!r} must be in [0, 0.5) (a fraction of each grid span)")
+    return FullChainConstraints(db, ac, tuple(int(n) for n in element_counts), float(wind_kt), strategy,
+                                float(grid_margin))
 
 
 class FullChainObjective(eqx.Module):
