@@ -1,8 +1,9 @@
 """Time the Appendix-D optimisation: the semi-empirical objective F (eq D.8) and its gradient, a whole Fig. D.4
 study (16 starts, vmapped), our gradient against finite differences, and SciPy's SLSQP against our solver.
 
-Problem: the AH-1, a semi-empirical model (eq D.3 + D.4) with 21 advance ratios (the small database's), 32
-Gauss-Legendre nodes a segment. Rows:
+Problem: the AH-1, the semi-empirical model (eq D.3 + D.4) fitted to the small database's ground-average table
+(the test suite's: a 250 ft plane of the Fig. 5.8 plane's size, 11 advance ratios, 19 tip-path-plane angles,
+6 heights; its computation and fit are timed too), 32 Gauss-Legendre nodes a segment. Rows:
 
 - F and dF/d(waypoints) for 2 and 3 segments after compilation (jit), against a plain NumPy F of the same
   quadrature (the same eq D.3 parameters interpolated by SciPy's natural cubic spline, alpha_TPP from eq 5.1);
@@ -12,8 +13,8 @@ Gauss-Legendre nodes a segment. Rows:
 - SciPy's SLSQP (with our jitted F and gradient) from the same 16 starts, one after another, and how far its
   optima are from ours.
 
-Run:  python benchmarks/bench_optimize.py [--table]   (--table fits the model to the small database's
-ground-average table on a coarse plane instead of the synthetic parameters; minutes)
+Run:  python benchmarks/bench_optimize.py [--synthetic]   (--synthetic: a model of chosen parameters instead of
+the fitted one, skipping the table)
 """
 
 from __future__ import annotations
@@ -42,13 +43,17 @@ def main() -> None:
 
     opt = qs.optimize
     ac = qs.aircraft.load("AH-1")
-    if "--table" in sys.argv:
+    if "--synthetic" not in sys.argv:
+        t0 = time.perf_counter()
         db = qs.spheres.small_database()
         plane = qs.ground.ObserverPlane(x_min_ft=-4000.0, x_max_ft=4000.0, y_min_ft=-2000.0, y_max_ft=2000.0,
                                         spacing_ft=250.0)
         table = opt.ground_average_table(db, ac, [50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0], plane=plane,
                                          mu=np.asarray(db.mu)[::2], alpha_tpp=np.asarray(db.alpha_tpp)[::4])
+        t1 = time.perf_counter()
         model = opt.SemiEmpiricalModel.fit(table)
+        print(f"ground-average table {table.shape} in {t1 - t0:.1f} s, eq D.3/D.4 fit in {time.perf_counter() - t1:.1f} s "
+              "(first calls, compilation included)")
     else:
         mu = np.linspace(0.06, 0.26, 21)
         model = opt.SemiEmpiricalModel(mu, 85.0 + 50.0 * mu, 1e5 * (1.0 + 0.0 * mu), 2e5 * (1.0 + 0.0 * mu),
@@ -84,7 +89,7 @@ def main() -> None:
 
     v70 = float(qs.units.kt_to_ft_s(70.0))
     f_jit = eqx.filter_jit(objective)
-    g_jit = eqx.filter_jit(jax.grad(objective))
+    g_jit = eqx.filter_jit(lambda w: jax.grad(objective)(w))
     print("\nF (eq D.8) and its gradient, after compilation")
     for n in (2, 3):
         wp = opt.Waypoints(np.linspace(50000.0, 0.0, n + 1), np.linspace(1000.0, 50.0, n + 1) + np.r_[0, [300.0] * (n - 1), 0],
@@ -98,8 +103,8 @@ def main() -> None:
         step = lambda a: jax.block_until_ready(f_jit(a))  # noqa: E731
         t_fd = median_time(lambda: [step(wp) for _ in range(2 * n_coords)], 5)
         print(f"  {n} segments: F {t_f * 1e3:.3f} ms, gradient {t_g * 1e3:.3f} ms ({t_g / t_f:.1f}x F; target <= 5 ms), "
-              f"NumPy F {t_np * 1e3:.3f} ms (ours {t_np / t_f:.1f}x faster), |F - NumPy F| = "
-              f"{abs(float(f_jit(wp)) - numpy_f(x, z, v)):.1e} dB")
+              f"NumPy F {t_np * 1e3:.3f} ms (ours {t_np / t_f:.1f}x faster); F = {float(f_jit(wp)):.12f}, NumPy "
+              f"{numpy_f(x, z, v):.12f} dB")
         print(f"    central differences over the {n_coords} free coordinates: {t_fd * 1e3:.3f} ms = {t_fd / t_g:.1f}x our "
               "gradient (and all 3(n+1) coordinates would be "
               f"{t_fd * (3 * (n + 1)) / n_coords * 1e3:.3f} ms)")
@@ -141,9 +146,11 @@ def main() -> None:
     t_slsqp = median_time(slsqp_all, 3)
     ours = np.asarray(study.result.value_db)
     theirs = np.array([r.fun for r in refs])
+    same = np.abs(ours - theirs) < 0.01
     print(f"  SLSQP {t_slsqp:.2f} s for 16 starts vs ours {t_again:.2f} s vmapped ({t_slsqp / t_again:.2f}x); "
-          f"{sum(r.success for r in refs)}/16 succeeded; largest |F_ours - F_SLSQP| = {np.max(np.abs(ours - theirs)):.1e} dB, "
-          f"lowest F: ours {ours.min():.3f}, SLSQP {theirs.min():.3f} dB")
+          f"{sum(r.success for r in refs)}/16 succeeded; {int(same.sum())}/16 starts reach the same F (within 0.01 dB; "
+          f"the others other local minima: ours {np.round(ours[~same], 2).tolist()}, SLSQP "
+          f"{np.round(theirs[~same], 2).tolist()} dB); lowest F: ours {ours.min():.4f}, SLSQP {theirs.min():.4f} dB")
 
 
 if __name__ == "__main__":

@@ -81,6 +81,9 @@ def test_the_table_model_returns_the_table_at_its_nodes_and_linear_trends_betwee
     np.testing.assert_allclose(model(z, m, a), level, atol=1e-10)
     np.testing.assert_allclose(model(333.0, 0.171, 0.033), 80.0 - 7.0 * math.log(333.0) + 30.0 * 0.171 - 20.0 * 0.033,
                                atol=1e-10)
+    # ... and differentiable: the exact partial derivatives of that linear trend.
+    grad = jax.grad(lambda args: model(*args))((jnp.asarray(333.0), jnp.asarray(0.171), jnp.asarray(0.033)))
+    np.testing.assert_allclose(grad, [-7.0 / 333.0, 30.0, -20.0], rtol=1e-9)
 
 
 def test_a_table_that_is_not_a_ground_average_table_is_refused():
