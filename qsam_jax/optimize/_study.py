@@ -163,7 +163,14 @@ def appendix_d_study(
     """
     objective = SemiEmpiricalObjective(model, ac, n_quadrature)
     v = float(units.kt_to_ft_s(airspeed_kt))
+    if not 0.0 < max_gamma_deg < 90.0:
+        raise ValueError(f"max_gamma_deg = {max_gamma_deg!r} must be in (0, 90) deg")
     tan_max = math.tan(math.radians(max_gamma_deg))
+    if not range_ft > 0 or abs(start_z_ft - end_z_ft) > range_ft * tan_max:
+        raise ValueError(
+            f"range_ft = {range_ft!r}: descending from {start_z_ft:g} to {end_z_ft:g} ft within max_gamma_deg = "
+            f"{max_gamma_deg:g} needs range_ft >= {abs(start_z_ft - end_z_ft) / tan_max:.0f} ft"
+        )
     if isinstance(starts, Waypoints):
         batch = starts
     else:

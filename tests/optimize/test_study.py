@@ -75,3 +75,22 @@ def test_fig_d5_the_shorter_range_is_quieter_at_its_minima_and_maxima(studies):
           f"{d5.references['straight line']:.1f} dB (seed: lower at 20,000 ft)")
     assert d5.references["straight line"] > d4.references["straight line"]
     assert math.isclose(np.degrees(math.atan(950.0 / 20_000.0)), 2.72, abs_tol=0.01)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(range_ft=5000.0), "range_ft = 5000.0"),
+        (dict(starts=0), "starts = 0"),
+        (dict(n_segments=0), "n_segments = 0"),
+        (dict(max_gamma_deg=0.0), "max_gamma_deg"),
+    ],
+)
+def test_bad_studies_are_refused_before_solving(known_model, ac, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        opt.appendix_d_study(known_model, ac, **kwargs)
+
+
+def test_a_study_of_another_aircraft_is_refused(known_model):
+    with pytest.raises(ValueError, match="ac.name = 'UH-60'"):
+        opt.appendix_d_study(known_model, qs.aircraft.load("UH-60"))
