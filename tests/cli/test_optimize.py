@@ -151,3 +151,26 @@ def test_full_chain_run_writes_a_map_ready_optimum_and_summary_last(capsys, tmp_
     np.testing.assert_allclose(again, summary["value_db"], rtol=1e-9)
     optima = xr.open_dataset(out / "optimum.nc")
     assert optima.sizes["start"] == 1 and optima.sizes["point"] == 4
+
+
+def test_semi_empirical_run_fits_its_table_and_writes_the_same_files(capsys, tmp_path, db_path):
+    """objective = "semi-empirical": the ground-average table (eq D.2) on the spec's grid, the eq
+    D.3-D.4 fit, F of eq D.8 minimised; the optimum's spec flies through the optimum's waypoints."""
+    text = SMALL.replace('objective = "full-chain"', 'objective = "semi-empirical"').replace("wind_kt = 10.0\n", "")
+    text = text[:text.index("[plane]")] + (
+        "[table]\nheights_ft = [100.0, 500.0, 2000.0]\nmu = [0.1, 0.15, 0.2, 0.25]\n"
+        "alpha_tpp_deg = [-4.0, 0.0, 3.0, 6.0, 10.0]\nspacing_ft = 1000.0\n"
+    )
+    spec_path = tmp_path / "semi.toml"
+    spec_path.write_text(text)
+    out = tmp_path / "out"
+    code, stdout, err = _run(capsys, "optimize", str(spec_path), "--db", str(db_path), "--out", str(out), "--no-plots")
+    assert code == 0, err
+    assert "ground-average table {'height_ft': 3, 'mu': 4, 'alpha_tpp': 5}" in stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["objective"] == "semi-empirical" and summary["value_db"] <= summary["start_value_db"] + 1e-9
+    spec = _map.read_map_spec(out / "optimum.toml")
+    traj = qs.trajectory.build(spec.aircraft, spec.segments, **spec.options)
+    best = summary["starts"][summary["best_start"]]
+    np.testing.assert_allclose(traj.interfaces.z_ft, best["z_ft"], atol=1e-6)
+    np.testing.assert_allclose(units.ft_s_to_kt(traj.interfaces.airspeed_ft_s), best["airspeed_kt"], rtol=1e-9)
