@@ -47,6 +47,7 @@ def main() -> None:
     parser.add_argument("--max-steps", type=int, default=10, help="inner BFGS steps per update")
     parser.add_argument("--max-outer-steps", type=int, default=5, help="augmented-Lagrangian updates")
     parser.add_argument("--wind-kt", type=float, default=0.0)
+    parser.add_argument("--no-optimisation", action="store_true", help="time the objective and its gradient only")
     args = parser.parse_args()
 
     ac = qs.aircraft.load("AH-1")
@@ -71,6 +72,8 @@ def main() -> None:
     print(f"central finite differences of the {n_free} free design variables: {2 * n_free} forwards = "
           f"{2 * n_free * f_time:.1f} s, {2 * n_free * f_time / g_time:.1f}x our gradient")
 
+    if args.no_optimisation:
+        return
     began = time.perf_counter()
     result = opt.minimize_full_chain(db, ac, start, observers=plane, wind_kt=args.wind_kt,
                                      max_steps=args.max_steps, max_outer_steps=args.max_outer_steps)
