@@ -12,6 +12,7 @@ from qsam_jax.cli import _files
 FOLDER_COMMANDS = {
     "demo": ("demo",),
     "map": ("map", "SPEC"),
+    "optimize": ("optimize", "SPEC"),
     "simulate trim": ("simulate", "trim", "Bell206B", "--airspeed-kt", "70", "--gamma-deg", "0"),
     "simulate maneuver": ("simulate", "maneuver", "slow-deceleration"),
 }
@@ -35,7 +36,7 @@ def no_work(monkeypatch):
     def refuse(*_, **__):
         raise AssertionError("work started before the output folder was checked")
 
-    for target in ("qsam_jax.cli._map.read_map_spec", "qsam_jax.aircraft.load"):
+    for target in ("qsam_jax.cli._map.read_map_spec", "qsam_jax.cli._optimize.read_spec", "qsam_jax.aircraft.load"):
         monkeypatch.setattr(target, refuse)
 
 
