@@ -281,7 +281,8 @@ def build(
 
     **Arguments:**
 
-    - `ac`: the helicopter; `mu`, `alpha_tpp` (rad): the grid, each strictly ascending.
+    - `ac`: the helicopter; `mu`, `alpha_tpp` (rad): the grid, each strictly ascending; mu in
+      [0, 1) (0, hover, is accepted), alpha_TPP in (-90, 90) deg.
     - `thrust_coefficient`, `hover_tip_mach`: C_T and M_H of the spheres, passed to `sphere_fn`
       under these names: None (the sphere function's default, the aircraft's), one value, or a
       strictly ascending grid (C_T > 0, 0 < M_H < 1) that becomes an axis of the database

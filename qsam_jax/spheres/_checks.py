@@ -17,7 +17,8 @@ from .._validation import check_axis
 
 def advance_ratio(mu: ArrayLike) -> Float[Array, " n_mu"]:
     """A database's advance ratios: strictly ascending, >= 0."""
-    # Below 1: at mu >= 1 the whole retreating side is in reversed flow, where no model here holds.
+    # From 0, hover, which the source model takes (its wake is then axisymmetric; tests/source),
+    # to below 1: at mu >= 1 the whole retreating side is in reversed flow, where no model here holds.
     return check_axis("mu", mu, lower=0.0, upper=1.0, upper_inclusive=False)
 
 

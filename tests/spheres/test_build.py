@@ -335,3 +335,12 @@ def test_a_lock_recorded_by_another_host_is_refused_and_a_dead_processs_is_taken
     finished = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
     lock.write_text(json.dumps({"pid": int(finished.stdout), "host": socket.gethostname(), "started_utc": "x"}))
     assert build_analytic(path).checksum == reference.checksum
+
+
+def test_a_grid_from_hover_is_built_and_one_at_mu_1_refused(tmp_path):
+    # Decided: mu = 0 (hover) is a state the source model takes (tests/source: an axisymmetric sphere).
+    ac = qs.aircraft.load("AH-1")
+    db = build(ac, mu=[0.0, 0.1], alpha_tpp=ALPHA, path=tmp_path / "hover.nc", sphere_fn=analytic_sphere, progress=False)
+    assert float(db.mu[0]) == 0.0 and bool(np.all(db.complete))
+    with pytest.raises(ValueError, match=r"mu .* outside the valid range \[0, 1\)"):
+        build(ac, mu=[0.5, 1.0], alpha_tpp=ALPHA, path=tmp_path / "fast.nc", sphere_fn=analytic_sphere)
