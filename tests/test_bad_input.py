@@ -219,8 +219,8 @@ def test_map_noise_refuses_what_is_not_its_inputs(small_case, position, value):
 
 
 def test_observers_refuse_non_finite_positions():
-    @BOUNDED
-    @given(value=bad(), index=st.integers(0, 5))
+    @BOUNDED  # (a bool among numbers is a number to NumPy's conversion of a list: 1.0)
+    @given(value=st.one_of(NOT_FINITE, st.sampled_from(["73", "", None, [1.0, "x"]])), index=st.integers(0, 5))
     def check(value, index):
         xyz = np.zeros((2, 3), dtype=object)
         xyz.flat[index] = value

@@ -29,9 +29,7 @@ _SPEED_RTOL = 1e-9
 _MIN_ELEMENTS = 1024  # the Fig 5.8 approach at 73 kt has ~600
 # Segment fields that may be None: (lower bound, check_range keywords).
 _OPTIONAL_BOUNDS = {
-    # A zero-length segment flies nothing, yet as the last one it would still set the glide path
-    # the end point is put on (the whole approach then flew at 52.6 ft): refused, leave it out.
-    "length_ft": (0.0, {"lower_inclusive": False, "units": "ft"}),
+    "length_ft": (0.0, {"units": "ft"}),
     "end_airspeed_kt": (0.0, {"lower_inclusive": False, "units": "kt"}),
     "flat_plate_area_ft2": (0.0, {"units": "ft^2"}),
     "start_airspeed_kt": (0.0, {"lower_inclusive": False, "units": "kt"}),
@@ -413,6 +411,14 @@ def build(
     end_airspeed_kt = _checked_float("end_airspeed_kt", end_airspeed_kt, 0.0, lower_inclusive=False, units="kt")
     end_speed = units.kt_to_ft_s(end_airspeed_kt)
     if end_z_ft is None:
+        # A last segment of zero length flies nothing, yet it would set the glide path the end is
+        # put on (the whole approach then flew at 52.6 ft, its descent never flown): refused.
+        last = segments[-1].length_ft
+        if last is not None and is_concrete(last) and float(last) == 0.0:
+            raise ValueError(
+                f"segments[{len(segments) - 1}].length_ft = 0 with end_z_ft = None: the end would sit on the glide "
+                "path of a descent that is never flown; give end_z_ft, or leave the segment out"
+            )
         end_z = check_range(
             "end_z_ft (None: on the last segment's glide path through landing_x_ft)",
             (end_x - _checked_float("landing_x_ft", landing_x_ft, units="ft")) * jnp.tan(-segments[-1].gamma),

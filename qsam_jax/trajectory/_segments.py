@@ -40,8 +40,9 @@ class Segment(eqx.Module):
     **Arguments:**
 
     - `gamma_deg`: the inertial (ground-frame) flight path angle, negative in descent.
-    - `length_ft`: the segment's *horizontal* length, > 0 (a segment of zero length is
-      refused: leave it out). `None` lets `build` find it: a
+    - `length_ft`: the segment's *horizontal* length, >= 0 (a zero-length segment flies no
+      element; as the last one with `build(end_z_ft=None)` it is refused, since it would set
+      the glide path of a descent never flown). `None` lets `build` find it: a
       non-level segment runs back until its height reaches `entry_altitude_ft`, a level one
       back to `x = start_x_ft`.
     - `decel_g`: constant deceleration along the path in g (negative: acceleration), in the

@@ -120,7 +120,7 @@ def test_an_output_path_that_is_a_file_is_refused(capsys, tmp_path, db_path):
     spec.write_text(SMALL)
     (tmp_path / "taken").write_text("")
     code, _, err = _run(capsys, "optimize", str(spec), "--db", str(db_path), "--out", str(tmp_path / "taken"))
-    assert code == 2 and "is a file, not a directory" in err
+    assert code == 2 and "is a file, not a folder" in err
 
 
 def test_full_chain_run_writes_a_map_ready_optimum_and_summary_last(capsys, tmp_path, db_path):

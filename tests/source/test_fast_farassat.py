@@ -228,7 +228,7 @@ def test_forward_mode_is_the_xla_paths():
 
         return jax.jit(lambda o, f: jax.jvp(pressure, (o, f), directions))(args[0], args[7][3])
 
-    (ours, ours_dot), (theirs, theirs_dot) = tangent(_fast_farassat.pressure_at_observers), tangent(_pressure_at_observers)
+    (ours, ours_dot), (theirs, theirs_dot) = tangent(_fast_farassat.pressure_at_observers), tangent(xla_pressure_at_observers)
     for a, b in zip(ours_dot, theirs_dot):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-14 * float(jnp.max(jnp.abs(b))))
     assert float(jnp.max(jnp.abs(theirs_dot[0]))) > 0.0

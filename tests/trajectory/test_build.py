@@ -287,7 +287,7 @@ def test_jitted_chain_does_not_recompile_for_new_values_and_refuses_too_few_elem
         ([Segment(-35.0, 1000.0)], {}, r"segments\[0\]\.gamma_deg"),
         ([Segment(-6.0, 1000.0, 0.2)], {}, r"segments\[0\]\.decel_g"),
         ([Segment(-6.0, -100.0)], {}, r"segments\[0\]\.length_ft"),
-        ([Segment(0.0), Segment(-6.0, 0.0)], {}, r"segments\[1\]\.length_ft = 0\.0 ft is outside the valid range \(0, inf\)"),
+        ([Segment(0.0), Segment(-6.0, 0.0)], {}, r"segments\[1\]\.length_ft = 0 with end_z_ft = None"),
         ([Segment(-6.0)], {"end_z_ft": 1200.0}, r"segments\[0\] horizontal length.*entry_altitude_ft"),
         ([Segment(-6.0, start_airspeed_kt=90.0)], {}, r"segments\[0\]\.start_airspeed_kt"),
         ([Segment(-6.0, decel_g=0.05, start_airspeed_kt=50.0)], {}, r"segments\[0\].*start_airspeed_kt"),
