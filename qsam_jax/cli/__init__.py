@@ -6,6 +6,7 @@ qsam trajectory AIRCRAFT --gamma-deg -6 --airspeed-kt 73 [--decel-g 0.05 ...] --
 qsam trajectory --toml SPEC.toml --out FILE.nc
 qsam demo --out DIR
 qsam map SPEC.toml [--db FILE.nc] --out DIR
+qsam optimize SPEC.toml [--db FILE.nc] --out DIR
 qsam spheres build AIRCRAFT --mu ... --alpha-deg ... --out FILE.nc | qsam spheres info FILE.nc
 qsam simulate trim AIRCRAFT ... --out DIR | qsam simulate maneuver NAME|FILE.toml --order N --out DIR
 ```

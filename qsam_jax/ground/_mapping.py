@@ -39,9 +39,9 @@ from ._checks import (
     _refuse_unmappable,
     _state_in_grid,
 )
-from ._exposure import _exposure, _received  # noqa: F401  (`_received`: one ray, as tests read it here)
+from ._exposure import _exposure
 from ._histories import resample_cubic
-from ._inputs import _Propagation, _propagation, _Sources, _sources  # noqa: F401  (the ray's inputs, likewise)
+from ._inputs import _propagation, _sources
 from ._metrics import area_average_db, sound_exposure_level
 from ._observers import AbstractObservers
 from ._result import GroundNoise

@@ -23,7 +23,8 @@ from .. import performance, units
 from .._validation import check_choice, check_range, is_concrete
 from ..aircraft import Rotorcraft
 from ..trajectory import END_X_FT, STRATEGIES, Segment, build, wind_state
-from ._mapping import GroundNoise, _check_absorption_bands, map_noise
+from ._checks import _check_absorption_bands
+from ._mapping import GroundNoise, map_noise
 from ._observers import AbstractObservers, ObserverPlane
 
 # Observers of a sweep when none are given: the seed's plane (Fig. 5.8) at 4 x its spacing

@@ -11,7 +11,6 @@ their weights; `select` sums them, in energy, band by band at every (psi, theta)
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -20,6 +19,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Bool, Float, Int
 
 from .._validation import check_finite, check_range, is_concrete, refuse_if
+from .. import units
 from ..performance import flight_path_angle
 from ._power import energy_sum_db
 
@@ -218,7 +218,7 @@ def energy_table(
     """Mean-square pressures 10^(SPL/10) of every stored sphere, 0 where a sphere is missing
     (its NaN levels never reach an exponential, so no NaN reaches a derivative)."""
     present = complete[..., None, None, None]
-    return jnp.where(present, jnp.exp(jnp.where(present, spl_db, 0.0) * (math.log(10.0) / 10.0)), 0.0)
+    return jnp.where(present, units.db_to_energy(jnp.where(present, spl_db, 0.0)), 0.0)
 
 
 @functools.partial(jax.jit, static_argnums=2)  # one compilation, not one per eager op
@@ -240,7 +240,7 @@ def along_axis(
     total = jnp.einsum("k,k...->...", weight, energy)
     # Where a needed sphere is missing the sum is not taken to dB (no log 0, no NaN derivative).
     whole = complete[..., None, None, None]
-    spl_db = jnp.where(whole, jnp.log(jnp.where(whole, total, 1.0)) / (math.log(10.0) / 10.0), jnp.nan)
+    spl_db = jnp.where(whole, units.energy_to_db(jnp.where(whole, total, 1.0)), jnp.nan)
     return spl_db, complete
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import qsam_jax as qs
-from qsam_jax.ground import _adjoint, _mapping, _ray
+from qsam_jax.ground import _adjoint, _exposure, _inputs, _ray
 from qsam_jax.spheres import _select
 
 BANDS = np.array([100.0, 500.0, 2000.0, 8000.0])
@@ -39,7 +39,7 @@ def derivative_spheres(table, mu, alpha):
 def path(weighting: str, shifted: bool, absorption: bool, wind_kt: float, exposure: str):
     a0 = 1125.0
     coefficients = qs.atmosphere.absorption_db_per_ft(BANDS) if absorption else np.zeros(BANDS.size)
-    return _mapping._Propagation(
+    return _inputs._Propagation(
         wind_mach=jnp.array([qs.units.kt_to_ft_s(wind_kt) / a0, 0.0, 0.0]), sound_speed_ft_s=jnp.asarray(a0),
         radius_ft=jnp.asarray(150.0), psi0=jnp.asarray(PSI[0]), theta=jnp.asarray(THETA),
         absorption_db_per_ft=jnp.asarray(coefficients), weighting=_ray.band_weighting(weighting, BANDS, shifted, float),
@@ -84,7 +84,7 @@ def test_the_one_pass_band_sum_partials_are_autodiffs(table, weighting, shifted,
 def test_the_hand_written_ray_vjp_is_autodiff_of_the_ray(table, weighting, shifted, absorption, wind_kt, exposure):
     """ray_vjp's cotangents of the observer, control point, sphere axes, element duration and
     half flight, state, wind, sound speed and sphere radius equal jax.vjp of the plain ray
-    (`_mapping._received`, eq C.4-C.8, D.2) for cotangents on its exposure, energy and arrival time."""
+    (`_exposure._received`, eq C.4-C.8, D.2) for cotangents on its exposure, energy and arrival time."""
     p = path(weighting, shifted, absorption, wind_kt, exposure)
     observer = jnp.array([400.0, -900.0, 0.0])
     centre, tilt = jnp.array([-1500.0, 80.0, 600.0]), jnp.asarray(0.11)
@@ -93,12 +93,12 @@ def test_the_hand_written_ray_vjp_is_autodiff_of_the_ray(table, weighting, shift
     bars = jnp.asarray(1.0e-9), jnp.asarray(2.0e-10), jnp.asarray(0.3)  # exposure, energy, arrival time
 
     def plain(observer, centre, axes, duration, half_flight, mu, alpha, t_s, wind_mach, a0, radius):
-        source = _mapping._Sources(
+        source = _inputs._Sources(
             centre=centre, axes=axes, source_time_s=t_s, duration_s=duration, half_flight=half_flight, mu=mu,
             alpha_tpp=alpha, weight=jnp.asarray(1.0),
         )
         medium = p.__class__(wind_mach, a0, radius, p.psi0, p.theta, p.absorption_db_per_ft, p.weighting, exposure)
-        received, arrival, spread = _mapping._received(observer, source, selected(table, mu, alpha), medium)
+        received, arrival, spread = _exposure._received(observer, source, selected(table, mu, alpha), medium)
         return received * spread, received, arrival
 
     axes = qs.ground.sphere_axes(tilt)
