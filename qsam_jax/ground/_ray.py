@@ -64,16 +64,8 @@ def band_weighting(weighting: str, band_hz, doppler: bool, dtype) -> Weighting:
     return Weighting(db_to_energy(a_weighting_db(band_hz).astype(dtype)), band_hz**2, doppler)
 
 
-# The roles of an argument of a function mapped over (observer, element) pairs, by `pairs`.
-OBSERVER = "o"  # one per observer: leading axis n_obs
-ELEMENT = "e"  # one per element: leading axis n_elem
-PAIR = "p"  # one per (observer, element) pair: leading axes (n_obs, n_elem)
-SHARED = "s"  # the same for every pair: not mapped over
-
-
 def pairs(
     fn: Callable,
-    roles: Sequence[str] | None = None,
     *,
     observer: Sequence[str] = (),
     element: Sequence[str] = (),
@@ -89,30 +81,19 @@ def pairs(
         at = pairs(ray_geometry, observer=("observer",), element=("centre", "axes"))
         geometry = at(points, centres, axes, path)  # points (n_obs, 3), centres (n_elem, 3): leaves (n_obs, n_elem, ...)
 
-    `roles` says the same in one letter per positional parameter, `OBSERVER` ("o"), `ELEMENT`
-    ("e"), `PAIR` ("p") or `SHARED` ("s"): `pairs(ray_geometry, "oees")` is the call above.
-
-    **Raises:** `ValueError` for a name that is not a positional parameter of `fn`, or a
-    `roles` of another length or with another letter.
+    **Raises:** `ValueError` for a name that is not a positional parameter of `fn`.
     """
     label = getattr(fn, "__name__", type(fn).__name__)
     names = [
         p.name for p in inspect.signature(fn).parameters.values()
         if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)
     ]
-    if roles is None:
-        named = {**{n: OBSERVER for n in observer}, **{n: ELEMENT for n in element}, **{n: PAIR for n in pair}}
-        unknown = sorted(set(named) - set(names))
-        if unknown:
-            raise ValueError(f"pairs: {unknown} are not positional parameters of {label}{tuple(names)}")
-        roles = [named.get(n, SHARED) for n in names]
-    elif len(roles) != len(names) or not set(roles) <= {OBSERVER, ELEMENT, PAIR, SHARED}:
-        raise ValueError(
-            f"pairs: roles = {roles!r} must have one of o, e, p, s for each of the {len(names)} positional "
-            f"parameters of {label}{tuple(names)}"
-        )
-    inner = tuple(0 if r in (ELEMENT, PAIR) else None for r in roles)
-    outer = tuple(0 if r in (OBSERVER, PAIR) else None for r in roles)
+    unknown = sorted((set(observer) | set(element) | set(pair)) - set(names))
+    if unknown:
+        raise ValueError(f"pairs: {unknown} are not positional parameters of {label}{tuple(names)}")
+    # The elements inside (axis 1 of the results), the observers outside (axis 0); shared: neither.
+    inner = tuple(0 if n in element or n in pair else None for n in names)
+    outer = tuple(0 if n in observer or n in pair else None for n in names)
     return jax.vmap(jax.vmap(fn, in_axes=inner), in_axes=outer)
 
 

@@ -39,7 +39,10 @@ def rays(dtype, shifted: bool, seed=0):
 
 def xla_partials(*args):
     """The XLA path: `received_band_sum_partials` of each ray."""
-    at = _ray.pairs(_ray.received_band_sum_partials, "eessppppss")
+    at = _ray.pairs(
+        _ray.received_band_sum_partials,
+        element=("energy", "d_energy_d_state"), pair=("psi", "theta", "rho", "doppler"),
+    )
     return at(*args)
 
 

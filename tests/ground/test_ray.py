@@ -24,16 +24,6 @@ def test_every_pair_is_the_function_of_that_pair():
             assert float(got[o, e]) == float(one_pair(OBSERVERS[o], CENTRES[e], OFFSETS[o, e], 0.5))
 
 
-def test_the_role_letters_are_the_named_roles():
-    named = _ray.pairs(one_pair, observer=("observer",), element=("centre",), pair=("offset",))
-    letters = _ray.pairs(one_pair, "oeps")
-    np.testing.assert_array_equal(letters(OBSERVERS, CENTRES, OFFSETS, 0.5), named(OBSERVERS, CENTRES, OFFSETS, 0.5))
-
-
-def test_unknown_names_and_bad_roles_are_refused():
+def test_unknown_names_are_refused():
     with pytest.raises(ValueError, match=r"\['centres'\] are not positional parameters of one_pair"):
         _ray.pairs(one_pair, element=("centres",))
-    with pytest.raises(ValueError, match="roles = 'oep' must have one of o, e, p, s for each of the 4"):
-        _ray.pairs(one_pair, "oep")
-    with pytest.raises(ValueError, match="roles = 'oepx'"):
-        _ray.pairs(one_pair, "oepx")
