@@ -129,57 +129,49 @@ def test_spheres_from_worker_processes_equal_this_processs_even_after_a_worker_d
     assert build_analytic(path).checksum == reference.checksum
 
 
-def test_workers_end_when_the_build_process_is_killed(tmp_path):
+def _kill_a_two_worker_build(path, environment, ready, waiting_for: str):
+    """Start a 2-worker analytic build of `path` in another process, SIGKILL that process once
+    `ready()` holds, and return (its descendants then, those still alive 20 s later, killed)."""
     psutil = pytest.importorskip("psutil")
-    script = (
-        "import jax; jax.config.update('jax_enable_x64', True)\n"
-        "from tests.spheres.helpers import build_analytic\n"
-        f"build_analytic({str(tmp_path / 'db.nc')!r}, workers=2)\n"
-    )
-    hanging = tmp_path / "hanging"
-    hanging.mkdir()
-    environment = {**os.environ, STOP: f"hang {MU[0]!r}", HANGING: str(hanging)}
-    parent = subprocess.Popen([sys.executable, "-c", script], cwd=REPOSITORY, env=environment)
-    try:
-        deadline = time.monotonic() + 240
-        while len(list(hanging.iterdir())) < 2:  # both workers inside a sphere
-            assert time.monotonic() < deadline and parent.poll() is None, "the build's workers never started"
-            time.sleep(0.2)
-        descendants = psutil.Process(parent.pid).children(recursive=True)  # the workers, a resource tracker
-    finally:
-        parent.kill()
-        parent.wait()
-    assert {int(p.name) for p in hanging.iterdir()} <= {p.pid for p in descendants}
-    _, alive = psutil.wait_procs(descendants, timeout=20)
-    for process in alive:
-        process.kill()
-    assert alive == [], f"{len(alive)} of the build's {len(descendants)} processes outlived it: {alive}"
-
-
-@pytest.mark.parametrize("saved", sorted(np.random.default_rng(20261224).choice(np.arange(1, 12), 2, replace=False)))
-def test_a_multi_worker_build_killed_at_any_point_resumes_to_the_same_bytes(reference_file, tmp_path, saved):
-    psutil = pytest.importorskip("psutil")
-    path = tmp_path / "db.nc"
     script = (
         "import jax; jax.config.update('jax_enable_x64', True)\n"
         "from tests.spheres.helpers import build_analytic\n"
         f"build_analytic({str(path)!r}, workers=2)\n"
     )
-    environment = {**os.environ, STOP: "slow all"}
-    parent = subprocess.Popen([sys.executable, "-c", script], cwd=REPOSITORY, env=environment)
-    folder = tmp_path / "db.nc.parts"
+    parent = subprocess.Popen([sys.executable, "-c", script], cwd=REPOSITORY, env={**os.environ, **environment})
     try:
         deadline = time.monotonic() + 240
-        while not (folder.is_dir() and len(list(folder.glob("sphere_*.npz"))) >= saved):
-            assert time.monotonic() < deadline and parent.poll() is None, "the build ended before the kill"
+        while not ready():
+            assert time.monotonic() < deadline and parent.poll() is None, f"the build ended before {waiting_for}"
             time.sleep(0.05)
-        descendants = psutil.Process(parent.pid).children(recursive=True)
+        descendants = psutil.Process(parent.pid).children(recursive=True)  # the workers, a resource tracker
     finally:
         parent.kill()
         parent.wait()
     _, alive = psutil.wait_procs(descendants, timeout=20)
     for process in alive:
         process.kill()
+    return descendants, alive
+
+
+def test_workers_end_when_the_build_process_is_killed(tmp_path):
+    hanging = tmp_path / "hanging"
+    hanging.mkdir()
+    descendants, alive = _kill_a_two_worker_build(
+        tmp_path / "db.nc", {STOP: f"hang {MU[0]!r}", HANGING: str(hanging)},
+        lambda: len(list(hanging.iterdir())) >= 2, "both workers were inside a sphere",
+    )
+    assert {int(p.name) for p in hanging.iterdir()} <= {p.pid for p in descendants}
+    assert alive == [], f"{len(alive)} of the build's {len(descendants)} processes outlived it: {alive}"
+
+
+@pytest.mark.parametrize("saved", sorted(np.random.default_rng(20261224).choice(np.arange(1, 12), 2, replace=False)))
+def test_a_multi_worker_build_killed_at_any_point_resumes_to_the_same_bytes(reference_file, tmp_path, saved):
+    path, folder = tmp_path / "db.nc", tmp_path / "db.nc.parts"
+    _, alive = _kill_a_two_worker_build(
+        path, {STOP: "slow all"}, lambda: folder.is_dir() and len(list(folder.glob("sphere_*.npz"))) >= saved,
+        f"{saved} spheres were saved",
+    )
     assert alive == [], f"{len(alive)} of the build's processes outlived it"
     assert 0 < build_status(path).complete.sum() < len(MU) * len(ALPHA)
     build_analytic(path)  # resumed, in this process
