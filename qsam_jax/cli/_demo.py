@@ -168,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
         "figures": figures,
         **ground_noise,
     }
-    _files.write_json(out / "summary.json", summary)
+    _files.write_json(out / _files.SUMMARY, summary)
     print(f"wrote    {out / 'summary.json'}")
     return 0
 

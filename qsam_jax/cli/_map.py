@@ -427,6 +427,6 @@ def run(args: argparse.Namespace) -> int:
         "plane": None if plane is None else {name: getattr(plane, name) for name in PLANE},
         **entry,
     }
-    _files.write_json(out / "summary.json", summary)
+    _files.write_json(out / _files.SUMMARY, summary)
     print(f"wrote    {out / 'summary.json'}")
     return 0

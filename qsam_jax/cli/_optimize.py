@@ -484,7 +484,7 @@ def run(args: argparse.Namespace) -> int:
         ],
         "files": files,
     }
-    _files.write_json(out / "summary.json", summary)
+    _files.write_json(out / _files.SUMMARY, summary)
     print(f"wrote    {out / 'summary.json'} (best: start {best}, F = {float(result.value_db):.2f} dB, "
           f"{'converged' if bool(result.converged) else 'NOT converged'})")
     return 0

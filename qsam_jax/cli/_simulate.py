@@ -266,7 +266,7 @@ def run_maneuver(args: argparse.Namespace) -> int:
         _files.write_dataset(args.out / "forward.nc", forward)
         pair = {"inverse simulation (prescribed V, gamma)": inverse, "time integration": forward}
         _files.write_figure(args.out / "forward.png", plot.maneuver_simulation(pair))
-    _files.write_json(args.out / "summary.json", summary)
+    _files.write_json(args.out / _files.SUMMARY, summary)
     verdict = "within" if summary["quasi_static"]["within"] else "beyond"
     run = f"{man.name!r} (order {args.order}, {inverse.sizes['time']} times)"
     print(f"wrote {run} to {args.out}; {verdict} the quasi-static limits")
